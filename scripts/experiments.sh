@@ -37,8 +37,8 @@ mapit() {  # mapit DATASET NAME [CONFIG]: map with the defaults, or the defaults
   [ $# -ge 3 ] && cfg=(-c "$3")
   local out="$OUT/maps/$name"
   [ -f "$out/run.json" ] && return 0
-  run "$SM" map "$ds" -o "$out" "${cfg[@]}" -q >"$OUT/maps/$name.log"
-  rm -f "$out/voxels.csv"  # every observed voxel as text: large, and the tables do not need it
+  # --no-voxels-csv: every observed voxel as text is GBs at 0.1 m, and the tables do not need it
+  run "$SM" map "$ds" -o "$out" "${cfg[@]}" -q --no-voxels-csv >"$OUT/maps/$name.log"
 }
 
 evaluate() {  # evaluate MAPNAME DATASET TAG [evaluate options]
@@ -75,16 +75,6 @@ L1="$OUT/data/lakebed_seed1"; L2="$OUT/data/lakebed_seed2"; B1="$OUT/data/bridge
 simulate lakebed "$L1" --seed 1 "${LAKE_FRAMES[@]}"
 simulate lakebed "$L2" --seed 2 "${LAKE_FRAMES[@]}"
 simulate bridge "$B1" --seed 1 "${BRIDGE_FRAMES[@]}"
-# For 0.1 m voxels: the same bridge run with the sonars' range cut to 30 m (200 bins, the same bin size),
-# because a 60 m × 90° × 15° fan at 0.1 m is ~30 M voxels per frame (and `sonarmap map` writes every
-# observed voxel to voxels.csv). The scenario is the built-in one with only range_max_m/range_bins changed.
-B30="$OUT/data/bridge_range30_seed1"
-if [ ! -f "$B30/dataset.yaml" ]; then
-  "$SM" simulate bridge --print-scenario | sed -e 's/range_max_m: 60.0/range_max_m: 30.0/' -e 's/range_bins: 400/range_bins: 200/' \
-    >"$OUT/data/bridge_range30.yaml"
-  grep -q "range_max_m: 30.0" "$OUT/data/bridge_range30.yaml" || { echo "bridge scenario changed: fix the sed" >&2; exit 1; }
-  simulate "$OUT/data/bridge_range30.yaml" "$B30" --seed 1 "${BRIDGE_FRAMES[@]}"
-fi
 subset "$B1" horizontal "$OUT/data/bridge_horizontal"
 subset "$B1" vertical "$OUT/data/bridge_vertical"
 true_poses "$B1" "$OUT/data/bridge_true_poses"
@@ -105,12 +95,13 @@ lake_near() {  # the near-object evaluations of one map
 }
 # default = no carving + up_to_last_return compensation (ours); whole_fov = A's compensation;
 # no_compensation = no carving without compensation; carving = A's carving model without compensation.
-for spec in "default:" "whole_fov:lakebed_whole_fov.yaml" "carving:lakebed_carving.yaml" \
-            "no_compensation:lakebed_no_compensation.yaml" "intensity:lakebed_intensity.yaml" "max:lakebed_max.yaml"; do
+for spec in "default:" "source_a:lakebed_source_a.yaml" "whole_fov:lakebed_whole_fov.yaml" "carving:lakebed_carving.yaml" \
+            "no_compensation:lakebed_no_compensation.yaml" "intensity:lakebed_intensity.yaml" "max:lakebed_max.yaml" \
+            "attribution:lakebed_attribution.yaml" "max_attribution:lakebed_max_attribution.yaml"; do
   name="lakebed_${spec%%:*}"; cfgs=(); [ -n "${spec#*:}" ] && cfgs=("$CFG/${spec#*:}")
   mapit "$L1" "$name" "${cfgs[@]}"
   evaluate "$name" "$L1" all
-  case "$name" in lakebed_default|lakebed_whole_fov|lakebed_carving) lake_near "$name" "$L1" ;; esac
+  case "$name" in lakebed_default|lakebed_source_a|lakebed_whole_fov|lakebed_carving) lake_near "$name" "$L1" ;; esac
 done
 mapit "$L2" lakebed_seed2_default
 evaluate lakebed_seed2_default "$L2" all
@@ -143,14 +134,17 @@ for vox in 1 0.5; do
 done
 mapit "$OUT/data/bridge_true_poses" bridge_both_true_poses_0.5m "$CFG/bridge_0.5m.yaml"
 evaluate bridge_both_true_poses_0.5m "$OUT/data/bridge_true_poses" all "${OW[@]}"
-# 30 m range: 0.5 m (like for like with 60 m) and 0.1 m
-for vox in 0.5 0.1; do
-  [ "$vox" = 0.1 ] && [ "$SKIP_FINE" = 1 ] && continue
-  mapit "$B30" "bridge_range30_${vox}m" "$CFG/bridge_${vox}m.yaml"
-  evaluate "bridge_range30_${vox}m" "$B30" all "${OW[@]}"
-  mapit "$B30" "bridge_range30_fused_${vox}m" "$CFG/bridge_fused_${vox}m.yaml"
-  evaluate "bridge_range30_fused_${vox}m" "$B30" all "${OW[@]}"
-done
+# 0.1 m voxels at the full 60 m range (≈ 200 M observed voxels, ≈ 5.5 GB of RAM for the map): the
+# defaults and the fusion config for both sonars, and the fusion config for the horizontal sonar alone.
+if [ "$SKIP_FINE" != 1 ]; then
+  mapit "$B1" bridge_both_0.1m "$CFG/bridge_0.1m.yaml"
+  evaluate bridge_both_0.1m "$B1" all "${OW[@]}"
+  for sensors in both horizontal; do
+    ds="$B1"; [ "$sensors" != both ] && ds="$OUT/data/bridge_$sensors"
+    mapit "$ds" "bridge_${sensors}_fused_0.1m" "$CFG/bridge_fused_0.1m.yaml"
+    evaluate "bridge_${sensors}_fused_0.1m" "$ds" all "${OW[@]}"
+  done
+fi
 
 # ---------------------------------------------------------------- tables
 python3 - "$OUT" >"$OUT/tables.md" <<'PY'
@@ -173,7 +167,7 @@ def sp(c):  # precision without the voxels inside solids (below the floor), whic
     return (c["true_positive"] - i) / max(1, c["occupied"] - i)
 print("| map | F1 | precision | recall | artefacts | surface precision | occupied | cube F1 / R | cage F1 / R | chair F1 / R |")
 print("|---|---|---|---|---|---|---|---|---|---|")
-for name in ["default", "whole_fov", "no_compensation", "carving", "intensity", "max"]:
+for name in ["default", "source_a", "whole_fov", "no_compensation", "carving", "intensity", "max", "attribution", "max_attribution"]:
     n = "lakebed_" + name
     a = load(n)
     if not a: continue
@@ -205,10 +199,10 @@ if a:
     pc = a["pr_curve"]
     print(f'\nArea under the curve: **{f(pc["area"])}** (recall span {f(pc["recall_min"])} … {f(pc["recall_max"])}).')
 print("\n## Bridge: horizontal + vertical vs either alone; pylon localisation\n")
-print("| voxel | sonars | pylons found | mean error (m) | max error (m) | open water occupied | gaps 3/4, 4/5, 5/6 | above berm | precision | recall |")
+print("| voxel | sonars | pylons found / in view / all | mean error (m) | max error (m) | open water occupied | gaps 3/4, 4/5, 5/6 | above berm | precision | recall |")
 print("|---|---|---|---|---|---|---|---|---|---|")
 for vox in ["1", "0.5", "0.1"]:
-    for sensors in ["both", "horizontal", "vertical", "both_fused", "horizontal_fused", "vertical_fused", "both_true_poses", "range30", "range30_fused"]:
+    for sensors in ["both", "horizontal", "vertical", "both_fused", "horizontal_fused", "vertical_fused", "both_true_poses"]:
         n = f"bridge_{sensors}_{vox}m"
         a = load(n)
         if not a: continue
@@ -216,18 +210,18 @@ for vox in ["1", "0.5", "0.1"]:
         reg = {r["name"]: r for r in W["regions"]}
         gaps = ", ".join(f(reg[g]["fraction"]) if g in reg else "n/a" for g in ["gap_3_4", "gap_4_5", "gap_5_6"])
         berm = f(reg["above_berm"]["fraction"]) if "above_berm" in reg else "n/a"
-        print(f'| {vox} m | {sensors} | {L["found"]}/{len(L["objects"])} | {f(L["mean_error_m"])} | {f(L["max_error_m"])} | '
+        print(f'| {vox} m | {sensors} | {L["found"]} / {L["in_view"]} / {len(L["objects"])} | {f(L["mean_error_m"])} | {f(L["max_error_m"])} | '
               f'{f(W["fraction"])} ({W["occupied"]}/{W["observed"]}) | {gaps} | {berm} | {f(c["precision"])} | {f(c["recall"])} |')
 print("\n### Per-pylon horizontal error (m)\n")
 names = None
 rows = []
 for vox in ["1", "0.5", "0.1"]:
-    for sensors in ["both", "horizontal", "vertical", "both_fused", "horizontal_fused", "vertical_fused", "both_true_poses", "range30", "range30_fused"]:
+    for sensors in ["both", "horizontal", "vertical", "both_fused", "horizontal_fused", "vertical_fused", "both_true_poses"]:
         a = load(f"bridge_{sensors}_{vox}m")
         if not a: continue
         objs = a["localisation"]["objects"]
         names = [o["name"] for o in objs]
-        rows.append(f"| {vox} m | {sensors} | " + " | ".join("missing" if not o["found"] else f(o["horizontal_error_m"], 2) for o in objs) + " |")
+        rows.append(f"| {vox} m | {sensors} | " + " | ".join(("not in view" if not o.get("in_view", True) else "missing") if not o["found"] else f(o["horizontal_error_m"], 2) for o in objs) + " |")
 if names:
     print("| voxel | sonars | " + " | ".join(names) + " |")
     print("|---|---|" + "---|" * len(names))

@@ -266,6 +266,7 @@ TEST(TensorIntegrator, SingleBoresightReturnRaisesOnlyItsNeighbourhood) {
   image.at(bin, beams / 2) = 200.0f;
   TensorIntegratorConfig config;
   config.free_space = FreeSpaceMode::kNone;
+  config.model.first_return_free_log_odds = 0.0;  // source A's model: no negative evidence at all
   config.preprocess.downsample = 1;  // the tensor at the sonar's own resolution
   config.preprocess.floor_threshold = 0.0;  // every pixel of the raw image is a return
   const model::ModelSigmas sigma = model::resolveSigmas(config.model, sonar);
@@ -319,6 +320,7 @@ TEST(TensorIntegrator, UpToLastReturnLeavesOccludedSpaceAlone) {
     TensorIntegratorConfig config;
     config.free_space = mode;
     config.free_space_log_odds = 0.1;
+    config.model.first_return_free_log_odds = 0.0;  // only the compensation in front of the wall
     config.preprocess.downsample = 1;  // the supports below are those of the unpooled image
     map::OccupancyMapConfig mc;
     mc.voxel_size = 0.05;
@@ -350,19 +352,26 @@ TEST(TensorIntegrator, UpToLastReturnLeavesOccludedSpaceAlone) {
 
 TEST(TensorIntegrator, EmptyImageFreesTheWholeFieldOfView) {
   const SonarDescription sonar = SonarDescription::Uniform("e", 16, 30 * kDeg, 20, 0.0, 2.0, 10 * kDeg);
-  TensorIntegratorConfig config;  // default: up_to_last_return; a beam without returns is free to range_max
-  map::OccupancyMapConfig mc;
-  mc.voxel_size = 0.1;
-  mc.block_size = 4;
-  map::OccupancyMap m(mc);
-  const FrameStats stats = TensorIntegrator(config).integrate(m, sonar, Pose(), PolarImage(20, 16));
-  EXPECT_EQ(stats.returns, 0u);
-  EXPECT_GT(stats.voxels_updated, 0u);
-  m.layer().forEachVoxel([&](const map::Index3&, const map::OccupancyVoxel& voxel) {
-    if (voxel.observations > 0) {
-      EXPECT_NEAR(voxel.log_odds, -static_cast<float>(config.free_space_log_odds), 1e-7);
-    }
-  });
+  // Default: up_to_last_return, and a beam without returns is free to range_max, both for the
+  // compensation (−ΔP) and for the first-return free space (−4); source A's model: −ΔP only.
+  for (const double first_return_free : {4.0, 0.0}) {
+    TensorIntegratorConfig config;
+    if (first_return_free == 0.0) config.model.first_return_free_log_odds = 0.0;
+    ASSERT_EQ(config.model.first_return_free_log_odds, first_return_free);
+    map::OccupancyMapConfig mc;
+    mc.voxel_size = 0.1;
+    mc.block_size = 4;
+    map::OccupancyMap m(mc);
+    const FrameStats stats = TensorIntegrator(config).integrate(m, sonar, Pose(), PolarImage(20, 16));
+    EXPECT_EQ(stats.returns, 0u);
+    EXPECT_GT(stats.voxels_updated, 0u);
+    const float expected = -static_cast<float>(config.free_space_log_odds + first_return_free);
+    m.layer().forEachVoxel([&](const map::Index3&, const map::OccupancyVoxel& voxel) {
+      if (voxel.observations > 0) {
+        EXPECT_NEAR(voxel.log_odds, expected, 1e-6);
+      }
+    });
+  }
 }
 
 TEST(TensorIntegrator, ClampingHolds) {

@@ -264,6 +264,40 @@ TEST(Metrics, PylonCentroidOffsetGivesThatErrorAndMissingPylonsAreListed) {
   EXPECT_NEAR(w.localisation.objects[0].centroid.x(), (2 * 2.25 + 2 * 2.45 + 4.45) / 5, 1e-9);
 }
 
+TEST(Metrics, PylonsNoFrameSawAreMissingButNotMissedInView) {
+  AnalyticGroundTruth gt;
+  gt.addVerticalCylinder(2.0, 3.0, 0.3, 0.0, 3.0, "P1");
+  gt.addVerticalCylinder(10.0, 10.0, 0.3, 0.0, 3.0, "P2");
+  gt.addVerticalCylinder(2.0, -3.0, 0.3, 0.0, 3.0, "P3");
+  auto m = makeMap();
+  addPylonCluster(m);  // P1 found; P2 and P3 have no voxels
+  // A sonar at (2, 0, 1) looking along +y, 60° × 60°, 5 m: P1 (3 m ahead) is in view, P3 is behind
+  // it and P2 (12.8 m away) beyond its range.
+  const auto sonar = SonarDescription::Uniform("fwd", 32, 60 * kDeg, 100, 0.5, 5.0, 60 * kDeg);
+  const FrameView frame{sonar, Pose::FromRollPitchYaw(Vec3(2.0, 0.0, 1.0), {0, 0, 90 * kDeg})};
+  auto loc = evaluateMap(m, gt, {frame}, {}).localisation;
+  ASSERT_EQ(loc.objects.size(), 3u);
+  EXPECT_TRUE(loc.objects[0].in_view);
+  EXPECT_FALSE(loc.objects[1].in_view);
+  EXPECT_FALSE(loc.objects[2].in_view);
+  EXPECT_EQ(loc.in_view, 1u);
+  EXPECT_EQ(loc.missing.size(), 2u);
+  EXPECT_TRUE(loc.missing_in_view.empty());
+
+  // Turned to look along −y it sees P3 (missing: a real miss) and no longer P1.
+  const FrameView back{sonar, Pose::FromRollPitchYaw(Vec3(2.0, 0.0, 1.0), {0, 0, -90 * kDeg})};
+  loc = evaluateMap(m, gt, {back}, {}).localisation;
+  EXPECT_FALSE(loc.objects[0].in_view);
+  EXPECT_TRUE(loc.objects[2].in_view);
+  ASSERT_EQ(loc.missing_in_view.size(), 1u);
+  EXPECT_EQ(loc.missing_in_view[0], "P3");
+
+  // Without frames nothing can be told: every pylon counts as in view.
+  loc = evaluateMap(m, gt, {}, {}).localisation;
+  EXPECT_EQ(loc.in_view, 3u);
+  EXPECT_EQ(loc.missing_in_view.size(), 2u);
+}
+
 TEST(Metrics, FloorVoxelsNearAPylonAreAttributedToTheFloor) {
   AnalyticGroundTruth gt;
   gt.addPlane(Vec3(0, 0, 0.03), Vec3::UnitZ());

@@ -10,6 +10,14 @@
 namespace sonarmap::model {
 namespace {
 
+// Source A's model exactly: our first-return free space (on by default) switched off.
+SensorModelConfig sourceA() {
+  SensorModelConfig c;
+  c.first_return_free_log_odds = 0.0;
+  return c;
+}
+
+
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 // Composite Simpson rule; the integrands are piecewise polynomials with breakpoints at integers,
@@ -179,7 +187,7 @@ TEST(Tensor, ReproducesSourceAsEvaluationCount) {
   const auto sonar = smallSonar(110, 128);
   PolarImage image(110, 128);
   image.at(55, 64) = 100;
-  SensorModelConfig config;
+  SensorModelConfig config = sourceA();
   TensorBuildStats direct, serialized, separable;
   const auto td = buildProbabilityTensor(sonar, image, config, {TensorScheme::kDirect, false}, &direct);
   const auto ts = buildProbabilityTensor(sonar, image, config, {TensorScheme::kSerializedPerPixel, false}, &serialized);
@@ -229,7 +237,7 @@ TEST(Tensor, OneReturnTensorEqualsLogOddsOfTheDirectFormula) {
   const auto sonar = smallSonar(60, 40);
   PolarImage image(60, 40);
   image.at(30, 20) = 10;
-  SensorModelConfig config;
+  SensorModelConfig config = sourceA();
   config.mode = CarvingMode::kCarving;
   const auto t = buildProbabilityTensor(sonar, image, config);
   const ModelSigmas s = resolveSigmas(config, sonar);
@@ -248,7 +256,7 @@ TEST(Tensor, OverlappingReturnsAddInLogOddsOrTakeTheMaximum) {
   PolarImage a(50, 30), b(50, 30), both(50, 30);
   a.at(20, 10) = both.at(20, 10) = 1;
   b.at(22, 11) = both.at(22, 11) = 1;
-  SensorModelConfig sum, max;
+  SensorModelConfig sum = sourceA(), max = sourceA();
   max.combination = TensorCombination::kMax;
   const auto ta = buildProbabilityTensor(sonar, a, sum), tb = buildProbabilityTensor(sonar, b, sum);
   const auto ts = buildProbabilityTensor(sonar, both, sum), tm = buildProbabilityTensor(sonar, both, max);
@@ -291,7 +299,8 @@ TEST(Tensor, FirstReturnFreeSpaceClearsOnlyInFrontOfEachBeamsFirstReturn) {
   image.at(20, 2) = 1;  // beam 2: first return at bin 20, a second one at 30
   image.at(30, 2) = 1;
   image.at(25, 3) = 1;
-  SensorModelConfig plain, freed;
+  SensorModelConfig plain = sourceA(), freed = sourceA();
+  EXPECT_EQ(SensorModelConfig{}.first_return_free_log_odds, 4.0);  // on by default (docs/experiments.md)
   freed.first_return_free_log_odds = 0.7;
   const auto a = buildProbabilityTensor(sonar, image, plain), b = buildProbabilityTensor(sonar, image, freed);
   const ModelSigmas s = resolveSigmas(plain, sonar);

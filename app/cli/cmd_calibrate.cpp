@@ -25,15 +25,6 @@ struct CalibrateCommand {
   bool outside_noise = false;
 };
 
-std::pair<int, int> parseCell(const std::string& s) {
-  std::stringstream ss(s);
-  int r = 0, b = 0;
-  char comma = 0;
-  if (!(ss >> r >> comma >> b) || comma != ',' || !ss.eof() || r < 1 || b < 1)
-    throw std::invalid_argument("--cell \"" + s + "\": expected R,B (range bins, beams), both ≥ 1");
-  return {r, b};
-}
-
 int run(const CalibrateCommand& c) {
   const auto noise_files = io::listPngFiles(c.noise_dir);
   const auto object_files = io::listPngFiles(c.objects_dir);
@@ -41,7 +32,7 @@ int run(const CalibrateCommand& c) {
   model::CellGrid grid;
   grid.image_rows = first.image.rows();
   grid.image_cols = first.image.cols();
-  std::tie(grid.cell_range_bins, grid.cell_beams) = parseCell(c.cell);
+  std::tie(grid.cell_range_bins, grid.cell_beams) = io::parseCellSize(c.cell);
   grid.validate();
   const model::IntensityBinning binning = io::parseBinning(c.bins, first.bit_depth);
   model::DetectionConfig config;

@@ -40,15 +40,6 @@ struct EvalCommand {
   std::vector<double> aris_thresholds{10, 20, 30, 40, 50};
 };
 
-std::pair<int, int> parseCell(const std::string& s) {
-  std::stringstream ss(s);
-  int r = 0, b = 0;
-  char comma = 0;
-  if (!(ss >> r >> comma >> b) || comma != ',' || !ss.eof() || r < 1 || b < 1)
-    throw std::invalid_argument("--cell \"" + s + "\": expected R,B (range bins, beams), both ≥ 1");
-  return {r, b};
-}
-
 std::string pct(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f %%", 100.0 * v);
@@ -144,7 +135,7 @@ nlohmann::json evalDidson(const EvalCommand& c, std::ostream& md) {
 
   for (const auto& cell_spec : c.cells) {
     model::CellGrid grid{first.image.rows(), first.image.cols(), 1, 1};
-    std::tie(grid.cell_range_bins, grid.cell_beams) = parseCell(cell_spec);
+    std::tie(grid.cell_range_bins, grid.cell_beams) = io::parseCellSize(cell_spec);
     grid.validate();
     model::HistogramAccumulator noise_counts(grid, binning);
     io::addImageFiles(noise_counts, background, first.bit_depth);

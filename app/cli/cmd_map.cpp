@@ -15,7 +15,7 @@ namespace {
 
 struct MapCommand {
   std::string dataset, output, config, format = "vdb";
-  bool quiet = false;
+  bool quiet = false, no_voxels_csv = false;
 };
 
 void drawProgress(size_t done, size_t total) {
@@ -33,12 +33,12 @@ int run(const MapCommand& c) {
   const io::Dataset dataset = io::readDataset(c.dataset);
   const bool bar = !c.quiet && ::isatty(STDERR_FILENO);
   const io::MappingResult result = io::runMapping(dataset, config, bar ? io::ProgressCallback(drawProgress) : io::ProgressCallback());
-  io::writeMappingOutputs(result, dataset, config, c.output);
+  io::writeMappingOutputs(result, dataset, config, c.output, {.voxels_csv = !c.no_voxels_csv});
   const io::MapSummary s = io::summarizeMap(result.map);
   std::cout << result.frames.size() << " frames in " << result.total_s << " s ("
             << (result.frames.empty() ? 0.0 : result.total_s / static_cast<double>(result.frames.size())) << " s/frame): "
             << s.observed << " observed voxels, " << s.occupied << " occupied, " << s.blocks << " blocks → " << c.output
-            << "/{map.vdb, occupied.ply, voxels.csv, run.json}\n";
+            << (c.no_voxels_csv ? "/{map.vdb, occupied.ply, run.json}\n" : "/{map.vdb, occupied.ply, voxels.csv, run.json}\n");
   return 0;
 }
 
@@ -51,6 +51,8 @@ const bool registered = registerCommand(
       sub.add_option("-c,--config", c->config, "Mapping config YAML (see `sonarmap config --defaults`)");
       sub.add_option("--format", c->format, "Map file format (vdb)")->check(CLI::IsMember({"vdb"}));
       sub.add_flag("-q,--quiet", c->quiet, "No progress bar");
+      sub.add_flag("--no-voxels-csv", c->no_voxels_csv,
+                   "Do not write voxels.csv (every observed voxel as text, GBs for fine maps); removes one left by an earlier run");
       return [c] { return run(*c); };
     });
 

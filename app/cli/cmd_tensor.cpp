@@ -98,6 +98,7 @@ int run(TensorCommand& c) {
                      {"combination", model::toString(c.options.model.combination)},
                      {"probability_epsilon", c.options.model.probability_epsilon},
                      {"intensity_weighted", c.options.model.intensity_weighted},
+                     {"first_return_free_log_odds", c.options.model.first_return_free_log_odds},
                      {"floor_threshold", c.options.preprocess.floor_threshold},
                      {"downsample", c.options.preprocess.downsample},
                      {"pooling", toString(c.options.preprocess.pooling)},

@@ -15,7 +15,7 @@ void ModelOptions::addTo(CLI::App& app) {
   app.add_option("--combination", combination, "Overlapping returns: log_odds_sum (default) or max")
       ->check(CLI::IsMember({"log_odds_sum", "max"}));
   app.add_option("--first-return-free", model.first_return_free_log_odds,
-                 "Log-odds subtracted in front of each beam's first return (0 = off)")
+                 "Log-odds subtracted in front of each beam's first return (ours; 0 = source A's model)")
       ->default_val(model.first_return_free_log_odds);
   app.add_flag("--intensity-weighted", model.intensity_weighted, "Scale λ by intensity / full scale per return");
   app.add_option("--floor", preprocess.floor_threshold, "Flooring threshold (intensities below become 0)")

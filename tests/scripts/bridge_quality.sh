@@ -30,7 +30,7 @@ import json, sys
 both, horiz = (json.load(open(p)) for p in sys.argv[1:3])
 L = both["localisation"]
 print(f'bridge 20 frames, 1 m: pylons found {L["found"]}/{len(L["objects"])}, mean error {L["mean_error_m"]}, '
-      f'max {L["max_error_m"]}, missing {L["missing"]}')
+      f'max {L["max_error_m"]}, missing {L["missing"]} (in view: {L["in_view"]}, missing of those: {L["missing_in_view"]})')
 berm = {r["name"]: r for r in both["open_water"]["regions"]}["above_berm"]["fraction"]
 berm_h = {r["name"]: r for r in horiz["open_water"]["regions"]}["above_berm"]["fraction"]
 print(f'above-berm false occupancy: both {berm}, horizontal only {berm_h}')
@@ -38,6 +38,7 @@ print(f'above-berm false occupancy: both {berm}, horizontal only {berm_h}')
 # missed), mean error 0.172 m, max 0.307 m; above the berm 0.571 (both) vs 0.611 (horizontal only).
 errors = []
 if L["found"] < 6: errors.append(f'only {L["found"]} pylons found (< 6)')
+if L["missing_in_view"]: errors.append(f'pylons in view but not found: {L["missing_in_view"]}')
 if L["mean_error_m"] is None or L["mean_error_m"] > 0.3: errors.append(f'mean error {L["mean_error_m"]} > 0.3 m')
 if berm is None or berm_h is None or not berm < berm_h: errors.append("both sonars do not beat horizontal alone above the berm")
 if errors: sys.exit("FAIL: " + "; ".join(errors))

@@ -39,6 +39,13 @@ PY
 ls "$WORK/out" | grep -q tmp && fail "temporary files left in OUT"
 head -1 "$WORK/out/voxels.csv" | grep -qx "x,y,z,log_odds,probability" || fail "csv header"
 
+# --no-voxels-csv: same map, no voxels.csv, and the earlier run's voxels.csv is removed (no mixed runs).
+cp -r "$WORK/out" "$WORK/out2"
+"$SONARMAP" map "$WORK/ds" -o "$WORK/out2" -c "$WORK/defaults.yaml" --no-voxels-csv >/dev/null
+[ ! -e "$WORK/out2/voxels.csv" ] || fail "--no-voxels-csv left voxels.csv"
+for f in map.vdb occupied.ply run.json; do [ -s "$WORK/out2/$f" ] || fail "--no-voxels-csv: missing $f"; done
+cmp -s "$WORK/out/occupied.ply" "$WORK/out2/occupied.ply" || fail "--no-voxels-csv changed the map"
+
 # info
 "$SONARMAP" info "$WORK/out/map.vdb" >"$WORK/info.txt"
 grep -q "occupied" "$WORK/info.txt" || fail "info lacks counts"

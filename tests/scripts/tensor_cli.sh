@@ -14,9 +14,16 @@ a = np.load(sys.argv[1]); j = json.load(open(sys.argv[2]))
 assert a.dtype == np.float32 and list(a.shape) == j["shape"], (a.shape, j["shape"])
 assert len(j["axes"]["range_bin_centres_m"]) == a.shape[1] and len(j["axes"]["beam_azimuths_rad"]) == a.shape[2]
 assert len(j["axes"]["elevation_levels_rad"]) == a.shape[0]
-assert a.max() > 0.5 and a.min() >= 0.0, (a.min(), a.max())   # no carving never goes below the prior
+# No carving lowers nothing but the first-return free space: exactly −4 (the default) far in front of a
+# beam's first return, never below it.
+assert a.max() > 0.5 and abs(a.min() + 4.0) < 1e-6, (a.min(), a.max())
 assert j["parameters"]["lambda"] == 0.5 and j["returns"] > 100
+assert j["parameters"]["first_return_free_log_odds"] == 4.0, j["parameters"]
 PY
+# --first-return-free 0 is source A's model: no carving never goes below the prior.
+"$cli" tensor --example -o "$work/a/t.npy" --downsample 1 --first-return-free 0 >/dev/null
+/usr/bin/python3 -c "import numpy as np, sys; a = np.load(sys.argv[1]); assert a.min() >= 0.0 and a.max() > 0.5, a.min()" "$work/a/t.npy" \
+  || fail "--first-return-free 0 is not source A's model"
 
 # Files: write a sonar YAML and a 16 × 8 image with one return.
 cat > "$work/sonar.yaml" <<'Y'

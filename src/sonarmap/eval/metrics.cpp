@@ -246,18 +246,19 @@ EvaluationResult evaluateMap(const map::OccupancyMap& map, const GroundTruthGeom
   const double spacing = config.surface_sample_fraction * s;
   const double exposure_eps = 0.25 * s;
   std::vector<float> surface_l;  // log-odds of each surface voxel (−inf if never observed)
+  struct FrameCheck {
+    const SonarDescription* sonar;
+    Pose sonar_from_world;
+    AlignedBox box;
+    bool sees(const Vec3& p) const { return box.contains(p) && sonar->inFieldOfView(toSpherical(sonar_from_world * p)); }
+  };
+  std::vector<FrameCheck> checks;
+  AlignedBox view_box;
+  for (const auto& f : frames) {
+    checks.push_back({&f.sonar, f.world_from_sonar.inverse(), f.sonar.fieldOfViewBox(f.world_from_sonar)});
+    view_box.extend(checks.back().box);
+  }
   if (!frames.empty()) {
-    struct FrameCheck {
-      const SonarDescription* sonar;
-      Pose sonar_from_world;
-      AlignedBox box;
-    };
-    std::vector<FrameCheck> checks;
-    AlignedBox view_box;
-    for (const auto& f : frames) {
-      checks.push_back({&f.sonar, f.world_from_sonar.inverse(), f.sonar.fieldOfViewBox(f.world_from_sonar)});
-      view_box.extend(checks.back().box);
-    }
     if (use_region) view_box = intersect(view_box, config.region);
     // The view box is processed in tiles of kTileVoxels voxels per edge, so memory stays bounded on
     // long surveys and each sample is tested only against the frames whose box meets its tile.
@@ -297,7 +298,7 @@ EvaluationResult evaluateMap(const map::OccupancyMap& map, const GroundTruthGeom
                 const Vec3& p = samples[i];
                 if (!inRegion(p)) continue;
                 for (const FrameCheck* f : near)
-                  if (f->box.contains(p) && f->sonar->inFieldOfView(toSpherical(f->sonar_from_world * p))) {
+                  if (f->sees(p)) {
                     seen[i] = 1;
                     break;
                   }
@@ -395,6 +396,16 @@ EvaluationResult evaluateMap(const map::OccupancyMap& map, const GroundTruthGeom
     });
     ol.voxels = voxels.size();
     ol.found = !voxels.empty();
+    // In view: some exposed surface sample of the object lay inside some frame's field of view
+    // (without frames this cannot be told, and every object counts as in view).
+    ol.in_view = frames.empty();
+    if (!ol.in_view && !o.bounds.empty())
+      for (const Vec3& p : truth.sampleSurfaces(spacing, o.bounds)) {
+        if (!exposed(truth, p, exposure_eps)) continue;
+        ol.in_view = std::any_of(checks.begin(), checks.end(), [&](const FrameCheck& f) { return f.sees(p); });
+        if (ol.in_view) break;
+      }
+    loc.in_view += ol.in_view;
     if (ol.found) {
       Vec3 sum = Vec3::Zero();
       for (const Candidate* c : voxels) sum += c->centre;
@@ -405,6 +416,7 @@ EvaluationResult evaluateMap(const map::OccupancyMap& map, const GroundTruthGeom
       loc.max_error = std::isnan(loc.max_error) ? ol.horizontal_error : std::max(loc.max_error, ol.horizontal_error);
     } else {
       loc.missing.push_back(o.name);
+      if (ol.in_view) loc.missing_in_view.push_back(o.name);
     }
     loc.objects.push_back(ol);
   }

@@ -89,6 +89,7 @@ struct ObjectLocalisation {
   std::string name;
   Vec3 reference = Vec3::Zero();
   bool found = false;           // at least one occupied voxel attributed to it
+  bool in_view = false;         // an exposed surface of it was inside some frame's field of view
   size_t voxels = 0;            // how many
   Vec3 centroid = Vec3::Zero(); // mean of their centres (unweighted)
   double horizontal_error = 0.0;  // m, ‖(centroid − reference).xy‖ (0 if not found)
@@ -100,6 +101,8 @@ struct LocalisationMetrics {
   double mean_error = 0.0;  // m, mean horizontal_error over found objects (NaN if none found)
   double max_error = 0.0;   // m (NaN if none found)
   std::vector<std::string> missing;  // names of objects not found
+  size_t in_view = 0;                         // objects some frame saw (ObjectLocalisation::in_view)
+  std::vector<std::string> missing_in_view;   // of `missing`, those some frame saw: the real misses
 };
 
 struct VerticalExtent {

@@ -50,6 +50,7 @@ nlohmann::json toJson(const EvaluationResult& r) {
     objects.push_back({{"name", o.name},
                        {"reference", vec(o.reference)},
                        {"found", o.found},
+                       {"in_view", o.in_view},
                        {"voxels", o.voxels},
                        {"centroid", o.found ? vec(o.centroid) : nlohmann::json(nullptr)},
                        {"horizontal_error_m", o.found ? num(o.horizontal_error) : nlohmann::json(nullptr)}});
@@ -57,7 +58,9 @@ nlohmann::json toJson(const EvaluationResult& r) {
                        {"found", r.localisation.found},
                        {"mean_error_m", num(r.localisation.mean_error)},
                        {"max_error_m", num(r.localisation.max_error)},
-                       {"missing", r.localisation.missing}};
+                       {"missing", r.localisation.missing},
+                       {"in_view", r.localisation.in_view},
+                       {"missing_in_view", r.localisation.missing_in_view}};
   nlohmann::json extents = nlohmann::json::array();
   for (const auto& e : r.vertical_extent)
     extents.push_back({{"name", e.name},
@@ -111,10 +114,12 @@ std::string formatReport(const EvaluationResult& r) {
   if (!r.localisation.objects.empty()) {
     o << "  localisation         mean " << fmt(r.localisation.mean_error, " m", 2) << ", max "
       << fmt(r.localisation.max_error, " m", 2) << ", found " << r.localisation.found << " of "
-      << r.localisation.objects.size() << "\n";
+      << r.localisation.objects.size() << " (" << r.localisation.in_view << " in view, "
+      << r.localisation.missing_in_view.size() << " of them missing)\n";
     for (const auto& l : r.localisation.objects)
       o << "    " << l.name << ": "
-        << (l.found ? fmt(l.horizontal_error, " m", 2) + " (" + std::to_string(l.voxels) + " voxels)" : "MISSING") << "\n";
+        << (l.found ? fmt(l.horizontal_error, " m", 2) + " (" + std::to_string(l.voxels) + " voxels)"
+                   : l.in_view ? "MISSING" : "MISSING (never in view)") << "\n";
   }
   if (!r.vertical_extent.empty()) {
     o << "  vertical extent      (map − truth: bottom / top / extent)\n";

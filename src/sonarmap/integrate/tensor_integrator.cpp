@@ -36,6 +36,7 @@ FreeSpaceMode freeSpaceModeFromString(const std::string& s) {
 void TensorIntegratorConfig::validate() const {
   model.validate();
   preprocess.validate();
+  elevation_attribution.validate();
   if (!std::isfinite(free_space_log_odds) || free_space_log_odds < 0.0)
     throw std::invalid_argument("integrator.free_space_log_odds: must be finite and >= 0, got " +
                                 std::to_string(free_space_log_odds));
@@ -56,7 +57,7 @@ struct FramePrep {
 };
 
 FramePrep prepareFrame(const TensorIntegratorConfig& config, const SonarDescription& sonar, const PolarImage& raw,
-                       FrameStats& stats) {
+                       const map::OccupancyMap& map, const Pose& world_from_sonar, FrameStats& stats) {
   config.validate();
   sonar.validate();
   if (raw.rows() != sonar.range_bins || raw.cols() != sonar.beams)
@@ -71,6 +72,7 @@ FramePrep prepareFrame(const TensorIntegratorConfig& config, const SonarDescript
   model::TensorBuildStats tstats;
   prep.tensor = model::buildProbabilityTensor(prep.ds, image, config.model, {}, &tstats);
   prep.returns = tstats.returns;
+  attributeElevationToMap(prep.tensor, prep.ds, map, world_from_sonar, config.elevation_attribution);
   if (config.free_space == FreeSpaceMode::kUpToLastReturn) {
     prep.last_return.assign(static_cast<size_t>(prep.ds.beams), sonar.range_max);
     for (int b = 0; b < image.cols(); ++b)
@@ -465,7 +467,7 @@ TensorIntegrator::TensorIntegrator(const TensorIntegratorConfig& config) : confi
 FrameStats TensorIntegrator::integrate(map::OccupancyMap& map, const SonarDescription& sonar, const Pose& world_from_sonar,
                                        const PolarImage& raw_image) const {
   FrameStats stats;
-  const FramePrep prep = prepareFrame(config_, sonar, raw_image, stats);
+  const FramePrep prep = prepareFrame(config_, sonar, raw_image, map, world_from_sonar, stats);
   auto& layer = map.layer();
   const auto t0 = Clock::now();
   const FastContext ctx(config_, sonar, prep, world_from_sonar, layer.voxelSize(), layer.blockSize());
@@ -563,7 +565,7 @@ FrameStats TensorIntegrator::integrate(map::OccupancyMap& map, const SonarDescri
 FrameStats integrateReference(const TensorIntegratorConfig& config, map::OccupancyMap& map, const SonarDescription& sonar,
                               const Pose& world_from_sonar, const PolarImage& raw_image) {
   FrameStats stats;
-  const FramePrep prep = prepareFrame(config, sonar, raw_image, stats);
+  const FramePrep prep = prepareFrame(config, sonar, raw_image, map, world_from_sonar, stats);
   const auto t0 = Clock::now();
   auto& layer = map.layer();
   const Pose sensor_from_world = world_from_sonar.inverse();

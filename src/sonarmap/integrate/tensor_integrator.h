@@ -28,6 +28,7 @@
 #include "sonarmap/geometry/sonar.h"
 #include "sonarmap/image/polar_image.h"
 #include "sonarmap/image/preprocess.h"
+#include "sonarmap/integrate/elevation_attribution.h"
 #include "sonarmap/map/occupancy_map.h"
 #include "sonarmap/model/sensor_model.h"
 
@@ -54,6 +55,9 @@ struct TensorIntegratorConfig {
   // a voxel from 0 to the default free clamp (−4.6). Measured on the lakebed (docs/experiments.md):
   // 0.05 left elevation smear and noise above the floor; 0.3 and 1.0 gave the same F1 with log-odds sum.
   double free_space_log_odds = 0.3;
+  // Share each return's evidence along its elevation arc by the map's current belief
+  // (elevation_attribution.h). Reads the map before the frame's update.
+  ElevationAttributionConfig elevation_attribution;
 
   void validate() const;  // throws std::invalid_argument naming the field ("integrator.free_space_log_odds: …")
 };

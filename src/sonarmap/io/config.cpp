@@ -43,7 +43,7 @@ std::vector<Field> modelFields(const model::SensorModelConfig& m) {
       {"intensity_weighted", m.intensity_weighted, "true: lambda_i = lambda * min(1, I / intensity_reference) per return"},
       {"intensity_reference", m.intensity_reference, "intensity of full weight; <= 0: full scale of the sonar's bit depth"},
       {"first_return_free_log_odds", m.first_return_free_log_odds,
-       "log-odds subtracted in front of each beam's first return (no echo from any elevation there); 0 = off"},
+       "log-odds subtracted in front of each beam's first return (no echo from any elevation there; ours); 0 = source A's model"},
   };
 }
 
@@ -53,6 +53,12 @@ std::vector<Field> integratorFields(const integrate::TensorIntegratorConfig& c) 
        "none | whole_fov | up_to_last_return: which FOV voxels get the free-space compensation [A 6.4]"},
       {"free_space_log_odds", c.free_space_log_odds,
        "compensation subtracted per frame (log-odds); ~1/4 of one return (+1.1), ~15 empty frames to free"},
+      {"elevation_attribution", c.elevation_attribution.enabled,
+       "true: share each return's evidence along its elevation arc by the map's belief (ours, docs/integration.md)"},
+      {"elevation_attribution_exponent", c.elevation_attribution.exponent,
+       "gamma of the weights (p / mean p)^gamma; 0 = source A's model"},
+      {"elevation_attribution_max_weight", c.elevation_attribution.max_weight,
+       "a voxel gets at most this multiple of source A's evidence (>= 1)"},
   };
 }
 
@@ -129,9 +135,6 @@ void requireKeysOf(const YAML::Node& node, const std::vector<Field>& fields, con
   }
 }
 
-std::string lineOf(const YAML::Node& node) {
-  return node.Mark().line >= 0 ? " (line " + std::to_string(node.Mark().line + 1) + ")" : "";
-}
 
 // Converts a library's std::invalid_argument (which names the field) into an error naming the file.
 template <class Fn>
@@ -139,7 +142,7 @@ void checked(const YAML::Node& node, const std::string& context, Fn&& fn) {
   try {
     fn();
   } catch (const std::invalid_argument& e) {
-    throw YamlError(context + lineOf(node) + ": " + e.what());
+    throw YamlError(withLine(node, context) + ": " + e.what());
   }
 }
 
@@ -180,6 +183,10 @@ integrate::TensorIntegratorConfig parseIntegratorSection(const YAML::Node& n, co
     c.free_space = integrate::freeSpaceModeFromString(readString(n, "free_space", ctx, integrate::toString(c.free_space)));
   });
   c.free_space_log_odds = readDouble(n, "free_space_log_odds", ctx, c.free_space_log_odds);
+  auto& a = c.elevation_attribution;
+  a.enabled = readBool(n, "elevation_attribution", ctx, a.enabled);
+  a.exponent = readDouble(n, "elevation_attribution_exponent", ctx, a.exponent);
+  a.max_weight = readDouble(n, "elevation_attribution_max_weight", ctx, a.max_weight);
   return c;
 }
 
@@ -252,7 +259,7 @@ MappingConfig parseMappingConfig(const YAML::Node& root, const std::string& cont
   }
   if (const YAML::Node n = root["sensors"]; n.IsDefined() && !n.IsNull()) {
     const std::string ctx = context + ": sensors";
-    if (!n.IsMap()) throw YamlError(ctx + lineOf(n) + ": expected a mapping from sensor id to overrides");
+    if (!n.IsMap()) throw YamlError(withLine(n, ctx) + ": expected a mapping from sensor id to overrides");
     for (const auto& kv : n) {
       const std::string id = kv.first.as<std::string>();
       c.sensors[id] = parseSensor(kv.second, ctx + "." + id, c.integrator);

@@ -200,6 +200,15 @@ std::vector<double> numberList(const std::string& text, const std::string& spec)
 }
 }  // namespace
 
+std::pair<int, int> parseCellSize(const std::string& spec) {
+  std::stringstream ss(spec);
+  int r = 0, b = 0;
+  char comma = 0;
+  if (!(ss >> r >> comma >> b) || comma != ',' || !ss.eof() || r < 1 || b < 1)
+    throw std::invalid_argument("--cell \"" + spec + "\": expected R,B (range bins, beams), both ≥ 1");
+  return {r, b};
+}
+
 model::IntensityBinning parseBinning(const std::string& spec, int bit_depth) {
   const auto colon = spec.find(':');
   const std::string kind = spec.substr(0, colon);

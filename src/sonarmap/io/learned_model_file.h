@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include <string>
+#include <utility>
 
 #include "sonarmap/model/learned_model.h"
 
@@ -48,6 +49,10 @@ std::vector<std::string> listPngFiles(const std::string& dir);
 // "8bit" or "8bit:N" (N equal bins over 0…256), "b16" (sourceB16Bit), "uniform:LO,HI,N",
 // "edges:E0,E1,…". Throws std::invalid_argument naming the spec.
 model::IntensityBinning parseBinning(const std::string& spec, int bit_depth);
+
+// A cell size "R,B" (range bins, beams; both >= 1), as the --cell option takes it. Throws
+// std::invalid_argument naming the spec.
+std::pair<int, int> parseCellSize(const std::string& spec);
 
 // Reads every file as a grey PNG and adds it to `acc`. Throws std::runtime_error naming the file
 // if it is unreadable, its size differs from the accumulator's grid, or its bit depth differs

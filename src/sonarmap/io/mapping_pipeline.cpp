@@ -125,14 +125,19 @@ nlohmann::json mappingReport(const MappingResult& result, const Dataset& dataset
 }
 
 void writeMappingOutputs(const MappingResult& result, const Dataset& dataset, const MappingConfig& config,
-                         const std::string& out_dir) {
+                         const std::string& out_dir, const MappingOutputOptions& options) {
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) throw std::runtime_error(out_dir + ": cannot create output directory: " + ec.message());
   const nlohmann::json report = mappingReport(result, dataset, config);  // before any file is written
   saveMap(result.map, out_dir + "/map.vdb");
   exportPly(result.map, out_dir + "/occupied.ply");
-  exportCsv(result.map, out_dir + "/voxels.csv");
+  const std::string csv = out_dir + "/voxels.csv";
+  if (options.voxels_csv) {
+    exportCsv(result.map, csv);
+  } else if (std::filesystem::remove(csv, ec); ec) {
+    throw std::runtime_error(csv + ": cannot remove the previous run's file: " + ec.message());
+  }
   writeFileAtomically(out_dir + "/run.json", [&](std::ostream& o) { o << report.dump(2) << "\n"; });
 }
 

@@ -43,9 +43,16 @@ MappingResult runMapping(const Dataset& dataset, const MappingConfig& config, co
 // parameter used (the config, and the σ each sensor's model resolved to), software version.
 nlohmann::json mappingReport(const MappingResult& result, const Dataset& dataset, const MappingConfig& config);
 
-// Writes OUT/map.vdb, OUT/occupied.ply, OUT/voxels.csv and OUT/run.json (directory created if
-// needed), each atomically.
+struct MappingOutputOptions {
+  // OUT/voxels.csv holds every observed voxel as text (~36 B each): GBs for fine maps of large scenes.
+  // When false it is not written, and a voxels.csv left in OUT by an earlier run is removed so that
+  // the directory never mixes two runs.
+  bool voxels_csv = true;
+};
+
+// Writes OUT/map.vdb, OUT/occupied.ply, OUT/voxels.csv (unless options say not to) and OUT/run.json
+// (directory created if needed), each atomically.
 void writeMappingOutputs(const MappingResult& result, const Dataset& dataset, const MappingConfig& config,
-                         const std::string& out_dir);
+                         const std::string& out_dir, const MappingOutputOptions& options = {});
 
 }  // namespace sonarmap::io

@@ -4,12 +4,16 @@
 #include <filesystem>
 
 namespace sonarmap::io {
+
+std::string withLine(const YAML::Node& node, const std::string& context) {
+  if (node.Mark().line < 0) return context;
+  return context + " (line " + std::to_string(node.Mark().line + 1) + ")";
+}
+
 namespace {
 
 std::string where(const YAML::Node& node, const std::string& context, const std::string& key) {
-  std::string s = context + (key.empty() ? "" : "." + key);
-  if (node.Mark().line >= 0) s += " (line " + std::to_string(node.Mark().line + 1) + ")";
-  return s;
+  return withLine(node, context + (key.empty() ? "" : "." + key));
 }
 
 template <class T>

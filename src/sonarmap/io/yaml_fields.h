@@ -15,6 +15,10 @@ class YamlError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// "context (line N)" for a node that came from a file (line numbers are 1-based); just `context`
+// for a node built in memory.
+std::string withLine(const YAML::Node& node, const std::string& context);
+
 // Loads a YAML file; parse errors carry the file name and line.
 YAML::Node loadYamlFile(const std::string& path);
 

@@ -41,10 +41,10 @@ struct SensorModelConfig {
   // of its beam gets −first_return_free_log_odds (tapered to 0 over the 3σ_r before the return by
   // the carving range factor); a beam without returns is free out to range_max. Unlike the carving
   // model it never carves in front of later returns, which is what erases objects on the floor.
-  // 0 switches it off (default, so the model is source A's). Measured on the lakebed (30 frames,
-  // docs/experiments.md): 4 raises F1 0.688 → 0.732 (precision 0.590 → 0.656, recall 0.828 → 0.827);
-  // 8 and 16 add little. A candidate default once the tests that pin A's model set it explicitly.
-  double first_return_free_log_odds = 0.0;
+  // 0 switches it off (source A's model exactly). Default 4, measured on the lakebed (30 frames,
+  // docs/experiments.md): F1 0.689 → 0.732 (precision 0.590 → 0.656, recall 0.828 → 0.827); 8 and 16
+  // add little, and 4 is enough to outweigh the +1.1 of one return.
+  double first_return_free_log_odds = 4.0;
 
   void validate() const;  // throws std::invalid_argument naming the field
 };

@@ -22,12 +22,6 @@ namespace fs = std::filesystem;
 using io::YamlError;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-std::string at(const YAML::Node& node, const std::string& context) {
-  std::string s = context;
-  if (node.Mark().line >= 0) s += " (line " + std::to_string(node.Mark().line + 1) + ")";
-  return s;
-}
-
 std::string num(double v) {
   std::ostringstream o;
   o << std::setprecision(6) << v;
@@ -223,7 +217,7 @@ void parseSimulatorKeys(const YAML::Node& n, const std::string& ctx, SimulatorCo
     const std::string p = io::readString(n, "elevation_pattern", ctx);
     if (p == "uniform") c.elevation_pattern = ElevationPattern::kUniform;
     else if (p == "gaussian") c.elevation_pattern = ElevationPattern::kGaussian;
-    else throw YamlError(at(n["elevation_pattern"], ctx + ".elevation_pattern") + ": expected uniform or gaussian, got '" + p + "'");
+    else throw YamlError(io::withLine(n["elevation_pattern"], ctx + ".elevation_pattern") + ": expected uniform or gaussian, got '" + p + "'");
   }
   c.elevation_edge_gain = io::readDouble(n, "elevation_edge_gain", ctx, c.elevation_edge_gain);
   c.footprint_spread = io::readBool(n, "footprint_spread", ctx, c.footprint_spread);
@@ -245,13 +239,13 @@ void parseSimulatorKeys(const YAML::Node& n, const std::string& ctx, SimulatorCo
   try {
     c.validate();
   } catch (const std::invalid_argument& e) {
-    throw YamlError(at(n, ctx) + ": " + e.what());
+    throw YamlError(io::withLine(n, ctx) + ": " + e.what());
   }
 }
 
 Vec3 readVec3(const YAML::Node& node, const std::string& key, const std::string& ctx) {
   const auto v = io::readDoubles(node, key, ctx);
-  if (v.size() != 3) throw YamlError(at(node[key], ctx + "." + key) + ": expected 3 numbers");
+  if (v.size() != 3) throw YamlError(io::withLine(node[key], ctx + "." + key) + ": expected 3 numbers");
   return {v[0], v[1], v[2]};
 }
 
@@ -263,13 +257,13 @@ TrajectorySpec parseTrajectory(const YAML::Node& n, const std::string& ctx) {
   const std::string type = io::readString(n, "type", ctx);
   auto forbid = [&](std::initializer_list<const char*> keys) {
     for (const char* k : keys)
-      if (n[k].IsDefined()) throw YamlError(at(n[k], ctx + "." + k) + ": not used by type '" + type + "'");
+      if (n[k].IsDefined()) throw YamlError(io::withLine(n[k], ctx + "." + k) + ": not used by type '" + type + "'");
   };
   try {
     if (type == "waypoints") {
       forbid({"start_m", "heading_deg", "lane_length_m", "lane_spacing_m", "lanes", "target_m", "beyond_m"});
       const YAML::Node w = n["waypoints_m"];
-      if (!w.IsSequence()) throw YamlError(at(w.IsDefined() ? w : n, ctx + ".waypoints_m") + ": expected a list of [x, y, z]");
+      if (!w.IsSequence()) throw YamlError(io::withLine(w.IsDefined() ? w : n, ctx + ".waypoints_m") + ": expected a list of [x, y, z]");
       for (size_t i = 0; i < w.size(); ++i) {
         YAML::Node holder;
         holder["p"] = w[i];
@@ -284,7 +278,7 @@ TrajectorySpec parseTrajectory(const YAML::Node& n, const std::string& ctx) {
       forbid({"waypoints_m", "heading_deg", "lane_length_m", "lane_spacing_m", "lanes"});
       t.waypoints = approachAndPassWaypoints(readVec3(n, "start_m", ctx), readVec3(n, "target_m", ctx), io::readDouble(n, "beyond_m", ctx, 0.0));
     } else {
-      throw YamlError(at(n["type"], ctx + ".type") + ": unknown trajectory type '" + type + "' (waypoints, lawn_mower, approach_and_pass)");
+      throw YamlError(io::withLine(n["type"], ctx + ".type") + ": unknown trajectory type '" + type + "' (waypoints, lawn_mower, approach_and_pass)");
     }
     t.speed = io::readDouble(n, "speed_mps", ctx, t.speed);
     t.frame_rate = io::readDouble(n, "frame_rate_hz", ctx, t.frame_rate);
@@ -301,7 +295,7 @@ TrajectorySpec parseTrajectory(const YAML::Node& n, const std::string& ctx) {
     t.start_time = io::readDouble(n, "start_time_s", ctx, 0.0);
     t.validate();
   } catch (const std::invalid_argument& e) {
-    throw YamlError(at(n, ctx) + ": " + e.what());
+    throw YamlError(io::withLine(n, ctx) + ": " + e.what());
   }
   return t;
 }
@@ -339,13 +333,13 @@ Scenario parseScenario(const YAML::Node& node, const std::string& context, const
   s.source = YAML::Clone(node);
   s.name = io::readString(node, "name", context, "scenario");
   const int seed = io::readInt(node, "seed", context, 1);
-  if (seed < 0) throw YamlError(at(node["seed"], context + ".seed") + ": must not be negative");
+  if (seed < 0) throw YamlError(io::withLine(node["seed"], context + ".seed") + ": must not be negative");
   s.seed = static_cast<std::uint64_t>(seed);
   s.frames = io::readInt(node, "frames", context, 0);
-  if (s.frames < 0) throw YamlError(at(node["frames"], context + ".frames") + ": must not be negative");
+  if (s.frames < 0) throw YamlError(io::withLine(node["frames"], context + ".frames") + ": must not be negative");
   // Scene: inline mapping or a file name relative to the scenario.
   const YAML::Node sn = node["scene"];
-  if (!sn.IsDefined()) throw YamlError(at(node, context) + ": missing scene");
+  if (!sn.IsDefined()) throw YamlError(io::withLine(node, context) + ": missing scene");
   if (sn.IsScalar()) {
     const fs::path p = fs::path(base_dir) / sn.Scalar();
     s.scene = parseScene(io::loadYamlFile(p.string()), p.string(), p.parent_path().string());
@@ -353,14 +347,14 @@ Scenario parseScenario(const YAML::Node& node, const std::string& context, const
     s.scene = parseScene(sn, context + ".scene", base_dir);
   }
   const YAML::Node sensors = node["sensors"];
-  if (!sensors.IsSequence() || sensors.size() == 0) throw YamlError(at(sensors.IsDefined() ? sensors : node, context + ".sensors") + ": expected a non-empty list");
+  if (!sensors.IsSequence() || sensors.size() == 0) throw YamlError(io::withLine(sensors.IsDefined() ? sensors : node, context + ".sensors") + ": expected a non-empty list");
   for (size_t i = 0; i < sensors.size(); ++i) {
-    const std::string sctx = context + ".sensors[" + std::to_string(i) + "]" + (sensors[i].Mark().line >= 0 ? " (line " + std::to_string(sensors[i].Mark().line + 1) + ")" : "");
+    const std::string sctx = io::withLine(sensors[i], context + ".sensors[" + std::to_string(i) + "]");
     s.sensors.push_back(io::parseSonar(sensors[i], sctx));
     for (size_t k = 0; k + 1 < s.sensors.size(); ++k)
       if (s.sensors[k].id == s.sensors.back().id) throw YamlError(sctx + ": duplicate sensor id '" + s.sensors.back().id + "'");
   }
-  if (!node["trajectory"].IsDefined()) throw YamlError(at(node, context) + ": missing trajectory");
+  if (!node["trajectory"].IsDefined()) throw YamlError(io::withLine(node, context) + ": missing trajectory");
   s.trajectory = parseTrajectory(node["trajectory"], context + ".trajectory");
   if (node["navigation_drift"].IsDefined()) {
     const YAML::Node d = node["navigation_drift"];
@@ -368,17 +362,17 @@ Scenario parseScenario(const YAML::Node& node, const std::string& context, const
     io::requireKeys(d, {"fraction_of_distance", "direction_walk_rad_per_sqrt_m"}, dctx);
     s.drift.fraction_of_distance = io::readDouble(d, "fraction_of_distance", dctx, 0.0);
     s.drift.direction_walk = io::readDouble(d, "direction_walk_rad_per_sqrt_m", dctx, s.drift.direction_walk);
-    if (s.drift.fraction_of_distance < 0 || s.drift.direction_walk < 0) throw YamlError(at(d, dctx) + ": values must not be negative");
+    if (s.drift.fraction_of_distance < 0 || s.drift.direction_walk < 0) throw YamlError(io::withLine(d, dctx) + ": values must not be negative");
   }
   if (node["simulator"].IsDefined()) parseSimulatorKeys(node["simulator"], context + ".simulator", s.simulator);
   if (node["sensor_simulator"].IsDefined()) {
     const YAML::Node o = node["sensor_simulator"];
-    if (!o.IsMap()) throw YamlError(at(o, context + ".sensor_simulator") + ": expected a mapping from sensor id to simulator keys");
+    if (!o.IsMap()) throw YamlError(io::withLine(o, context + ".sensor_simulator") + ": expected a mapping from sensor id to simulator keys");
     for (const auto& kv : o) {
       const std::string id = kv.first.as<std::string>();
       bool known = false;
       for (const auto& sonar : s.sensors) known = known || sonar.id == id;
-      if (!known) throw YamlError(at(kv.first, context + ".sensor_simulator." + id) + ": no sensor with this id");
+      if (!known) throw YamlError(io::withLine(kv.first, context + ".sensor_simulator." + id) + ": no sensor with this id");
       SimulatorConfig c = s.simulator;
       parseSimulatorKeys(kv.second, context + ".sensor_simulator." + id, c);
       s.sensor_simulator[id] = c;

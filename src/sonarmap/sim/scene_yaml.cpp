@@ -14,20 +14,14 @@ namespace fs = std::filesystem;
 using io::YamlError;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-std::string at(const YAML::Node& node, const std::string& context) {
-  std::string s = context;
-  if (node.Mark().line >= 0) s += " (line " + std::to_string(node.Mark().line + 1) + ")";
-  return s;
-}
-
 Vec3 readVec3(const YAML::Node& node, const std::string& key, const std::string& ctx) {
   const auto v = io::readDoubles(node, key, ctx);
-  if (v.size() != 3) throw YamlError(at(node[key], ctx + "." + key) + ": expected 3 numbers");
+  if (v.size() != 3) throw YamlError(io::withLine(node[key], ctx + "." + key) + ": expected 3 numbers");
   return {v[0], v[1], v[2]};
 }
 Vec2 readVec2(const YAML::Node& node, const std::string& key, const std::string& ctx) {
   const auto v = io::readDoubles(node, key, ctx);
-  if (v.size() != 2) throw YamlError(at(node[key], ctx + "." + key) + ": expected 2 numbers");
+  if (v.size() != 2) throw YamlError(io::withLine(node[key], ctx + "." + key) + ": expected 2 numbers");
   return {v[0], v[1]};
 }
 Quat readRpy(const YAML::Node& node, const std::string& ctx) {
@@ -37,7 +31,7 @@ Quat readRpy(const YAML::Node& node, const std::string& ctx) {
 }
 double positive(const YAML::Node& node, const std::string& key, const std::string& ctx) {
   const double v = io::readDouble(node, key, ctx);
-  if (!(v > 0)) throw YamlError(at(node[key], ctx + "." + key) + ": must be positive");
+  if (!(v > 0)) throw YamlError(io::withLine(node[key], ctx + "." + key) + ": must be positive");
   return v;
 }
 
@@ -47,12 +41,12 @@ Floor parseFloor(const YAML::Node& n, const std::string& ctx) {
   const std::string type = io::readString(n, "type", ctx, "plane");
   if (type == "plane") f.type = Floor::Type::kPlane;
   else if (type == "height_field") f.type = Floor::Type::kHeightField;
-  else throw YamlError(at(n["type"], ctx + ".type") + ": unknown floor type '" + type + "' (plane, height_field)");
+  else throw YamlError(io::withLine(n["type"], ctx + ".type") + ": unknown floor type '" + type + "' (plane, height_field)");
   f.z = io::readDouble(n, "z_m", ctx, 0.0);
   if (n["extent_m"].IsDefined()) {
     const auto e = io::readDoubles(n, "extent_m", ctx);
     if (e.size() != 4 || !(e[1] > e[0]) || !(e[3] > e[2]))
-      throw YamlError(at(n["extent_m"], ctx + ".extent_m") + ": expected [x_min, x_max, y_min, y_max] with max > min");
+      throw YamlError(io::withLine(n["extent_m"], ctx + ".extent_m") + ": expected [x_min, x_max, y_min, y_max] with max > min");
     f.x_min = e[0];
     f.x_max = e[1];
     f.y_min = e[2];
@@ -62,7 +56,7 @@ Floor parseFloor(const YAML::Node& n, const std::string& ctx) {
   f.reflectivity = io::readDouble(n, "reflectivity", ctx, f.reflectivity);
   const bool relief = n["dunes"].IsDefined() || n["ridges"].IsDefined() || n["grid_m"].IsDefined();
   if (relief && f.type == Floor::Type::kPlane)
-    throw YamlError(at(n, ctx) + ": dunes, ridges and grid_m need type: height_field");
+    throw YamlError(io::withLine(n, ctx) + ": dunes, ridges and grid_m need type: height_field");
   if (n["dunes"].IsDefined()) {
     const YAML::Node d = n["dunes"];
     const std::string dctx = ctx + ".dunes";
@@ -75,13 +69,13 @@ Floor parseFloor(const YAML::Node& n, const std::string& ctx) {
     dunes.components = io::readInt(d, "components", dctx, dunes.components);
     dunes.direction_spread = io::readDouble(d, "direction_spread_deg", dctx, dunes.direction_spread / kDeg) * kDeg;
     if (!(dunes.wavelength_min > 0) || dunes.wavelength_max < dunes.wavelength_min)
-      throw YamlError(at(d, dctx) + ": need 0 < wavelength_min_m <= wavelength_max_m");
-    if (dunes.components < 0) throw YamlError(at(d, dctx) + ".components: must not be negative");
+      throw YamlError(io::withLine(d, dctx) + ": need 0 < wavelength_min_m <= wavelength_max_m");
+    if (dunes.components < 0) throw YamlError(io::withLine(d, dctx) + ".components: must not be negative");
     f.dunes = dunes;
   }
   if (n["ridges"].IsDefined()) {
     const YAML::Node rs = n["ridges"];
-    if (!rs.IsSequence()) throw YamlError(at(rs, ctx + ".ridges") + ": expected a list");
+    if (!rs.IsSequence()) throw YamlError(io::withLine(rs, ctx + ".ridges") + ": expected a list");
     for (size_t i = 0; i < rs.size(); ++i) {
       const std::string rctx = ctx + ".ridges[" + std::to_string(i) + "]";
       io::requireKeys(rs[i], {"from_m", "to_m", "height_m", "width_m"}, rctx);
@@ -95,16 +89,16 @@ Floor parseFloor(const YAML::Node& n, const std::string& ctx) {
   }
   if (n["grid_m"].IsDefined()) {
     const YAML::Node g = n["grid_m"];
-    if (!g.IsSequence() || g.size() == 0) throw YamlError(at(g, ctx + ".grid_m") + ": expected a list of rows");
+    if (!g.IsSequence() || g.size() == 0) throw YamlError(io::withLine(g, ctx + ".grid_m") + ": expected a list of rows");
     f.grid_rows = static_cast<int>(g.size());
     for (size_t r = 0; r < g.size(); ++r) {
-      if (!g[r].IsSequence()) throw YamlError(at(g[r], ctx + ".grid_m[" + std::to_string(r) + "]") + ": expected a list of numbers");
+      if (!g[r].IsSequence()) throw YamlError(io::withLine(g[r], ctx + ".grid_m[" + std::to_string(r) + "]") + ": expected a list of numbers");
       YAML::Node holder;
       holder["row"] = g[r];
       const auto row = io::readDoubles(holder, "row", ctx + ".grid_m[" + std::to_string(r) + "]");
       if (r == 0) f.grid_cols = static_cast<int>(row.size());
       if (static_cast<int>(row.size()) != f.grid_cols || row.empty())
-        throw YamlError(at(g[r], ctx + ".grid_m[" + std::to_string(r) + "]") + ": all rows need the same, non-zero length");
+        throw YamlError(io::withLine(g[r], ctx + ".grid_m[" + std::to_string(r) + "]") + ": all rows need the same, non-zero length");
       f.grid.insert(f.grid.end(), row.begin(), row.end());
     }
   }
@@ -118,14 +112,14 @@ Primitive parsePrimitive(const YAML::Node& n, const std::string& type, const std
     p.type = Primitive::Type::kBox;
     p.centre = readVec3(n, "centre_m", ctx);
     p.size = readVec3(n, "size_m", ctx);
-    if (!(p.size.minCoeff() > 0)) throw YamlError(at(n["size_m"], ctx + ".size_m") + ": sizes must be positive");
+    if (!(p.size.minCoeff() > 0)) throw YamlError(io::withLine(n["size_m"], ctx + ".size_m") + ": sizes must be positive");
     p.rotation = readRpy(n, ctx);
   } else if (type == "cylinder" || type == "bar") {
     io::requireKeys(n, {"name", "type", "reflectivity", "reference_m", "from_m", "to_m", "base_m", "height_m", "radius_m"}, ctx);
     p.type = type == "bar" ? Primitive::Type::kBar : Primitive::Type::kCylinder;
     const bool ends = n["from_m"].IsDefined() || n["to_m"].IsDefined();
     const bool vertical = n["base_m"].IsDefined() || n["height_m"].IsDefined();
-    if (ends == vertical) throw YamlError(at(n, ctx) + ": give either from_m and to_m, or base_m and height_m (vertical)");
+    if (ends == vertical) throw YamlError(io::withLine(n, ctx) + ": give either from_m and to_m, or base_m and height_m (vertical)");
     if (ends) {
       p.from = readVec3(n, "from_m", ctx);
       p.to = readVec3(n, "to_m", ctx);
@@ -133,7 +127,7 @@ Primitive parsePrimitive(const YAML::Node& n, const std::string& type, const std
       p.from = readVec3(n, "base_m", ctx);
       p.to = p.from + Vec3(0, 0, positive(n, "height_m", ctx));
     }
-    if (!((p.to - p.from).norm() > 0)) throw YamlError(at(n, ctx) + ": the axis has zero length");
+    if (!((p.to - p.from).norm() > 0)) throw YamlError(io::withLine(n, ctx) + ": the axis has zero length");
     p.radius = positive(n, "radius_m", ctx);
   } else if (type == "sphere") {
     io::requireKeys(n, {"name", "type", "reflectivity", "reference_m", "centre_m", "radius_m"}, ctx);
@@ -153,16 +147,16 @@ Primitive parsePrimitive(const YAML::Node& n, const std::string& type, const std
       for (Vec3& v : raw.vertices) v = p.centre + p.rotation * (p.scale * v);
       p.mesh = std::move(raw);
     } catch (const std::runtime_error& e) {
-      throw YamlError(at(n["file"], ctx + ".file") + ": " + e.what());
+      throw YamlError(io::withLine(n["file"], ctx + ".file") + ": " + e.what());
     }
   } else {
-    throw YamlError(at(n["type"], ctx + ".type") + ": unknown object type '" + type + "' (box, cylinder, bar, sphere, mesh, group)");
+    throw YamlError(io::withLine(n["type"], ctx + ".type") + ": unknown object type '" + type + "' (box, cylinder, bar, sphere, mesh, group)");
   }
   return p;
 }
 
 SceneObject parseObject(const YAML::Node& n, const std::string& ctx, const std::string& base_dir) {
-  if (!n.IsMap()) throw YamlError(at(n, ctx) + ": expected a mapping");
+  if (!n.IsMap()) throw YamlError(io::withLine(n, ctx) + ": expected a mapping");
   SceneObject o;
   o.name = io::readString(n, "name", ctx);
   const std::string octx = ctx + " ('" + o.name + "')";
@@ -171,21 +165,21 @@ SceneObject parseObject(const YAML::Node& n, const std::string& ctx, const std::
     io::requireKeys(n, {"name", "type", "reflectivity", "reference_m", "parts"}, octx);
     o.group = true;
     const YAML::Node parts = n["parts"];
-    if (!parts.IsSequence() || parts.size() == 0) throw YamlError(at(parts.IsDefined() ? parts : n, octx + ".parts") + ": expected a non-empty list");
+    if (!parts.IsSequence() || parts.size() == 0) throw YamlError(io::withLine(parts.IsDefined() ? parts : n, octx + ".parts") + ": expected a non-empty list");
     for (size_t i = 0; i < parts.size(); ++i) {
       const std::string pctx = octx + ".parts[" + std::to_string(i) + "]";
-      if (!parts[i].IsMap()) throw YamlError(at(parts[i], pctx) + ": expected a mapping");
+      if (!parts[i].IsMap()) throw YamlError(io::withLine(parts[i], pctx) + ": expected a mapping");
       const std::string ptype = io::readString(parts[i], "type", pctx);
-      if (ptype == "group") throw YamlError(at(parts[i], pctx) + ": groups cannot be nested");
+      if (ptype == "group") throw YamlError(io::withLine(parts[i], pctx) + ": groups cannot be nested");
       if (parts[i]["name"].IsDefined() || parts[i]["reflectivity"].IsDefined() || parts[i]["reference_m"].IsDefined())
-        throw YamlError(at(parts[i], pctx) + ": parts take no name, reflectivity or reference_m (give them on the group)");
+        throw YamlError(io::withLine(parts[i], pctx) + ": parts take no name, reflectivity or reference_m (give them on the group)");
       o.parts.push_back(parsePrimitive(parts[i], ptype, pctx, base_dir));
     }
   } else {
     o.parts.push_back(parsePrimitive(n, type, octx, base_dir));
   }
   o.reflectivity = io::readDouble(n, "reflectivity", octx, 1.0);
-  if (o.reflectivity < 0) throw YamlError(at(n["reflectivity"], octx + ".reflectivity") + ": must not be negative");
+  if (o.reflectivity < 0) throw YamlError(io::withLine(n["reflectivity"], octx + ".reflectivity") + ": must not be negative");
   if (n["reference_m"].IsDefined()) o.reference = readVec3(n, "reference_m", octx);
   return o;
 }
@@ -247,26 +241,26 @@ Scene parseScene(const YAML::Node& node, const std::string& context, const std::
   const std::string frame = io::readString(node, "world_frame", context, "ENU");
   if (frame == "ENU") scene.world_frame = WorldFrame::kENU;
   else if (frame == "NED") scene.world_frame = WorldFrame::kNED;
-  else throw YamlError(at(node["world_frame"], context + ".world_frame") + ": expected ENU or NED, got '" + frame + "'");
+  else throw YamlError(io::withLine(node["world_frame"], context + ".world_frame") + ": expected ENU or NED, got '" + frame + "'");
   if (node["floor"].IsDefined()) {
     try {
       scene.setFloor(parseFloor(node["floor"], context + ".floor"));
     } catch (const std::invalid_argument& e) {
-      throw YamlError(at(node["floor"], context + ".floor") + ": " + e.what());
+      throw YamlError(io::withLine(node["floor"], context + ".floor") + ": " + e.what());
     }
   }
   if (node["objects"].IsDefined()) {
     const YAML::Node objs = node["objects"];
-    if (!objs.IsSequence()) throw YamlError(at(objs, context + ".objects") + ": expected a list");
+    if (!objs.IsSequence()) throw YamlError(io::withLine(objs, context + ".objects") + ": expected a list");
     std::set<std::string> names;
     for (size_t i = 0; i < objs.size(); ++i) {
       const std::string octx = context + ".objects[" + std::to_string(i) + "]";
       SceneObject o = parseObject(objs[i], octx, base_dir);
-      if (!names.insert(o.name).second) throw YamlError(at(objs[i], octx) + ": duplicate object name '" + o.name + "'");
+      if (!names.insert(o.name).second) throw YamlError(io::withLine(objs[i], octx) + ": duplicate object name '" + o.name + "'");
       try {
         scene.addObject(std::move(o));
       } catch (const std::exception& e) {
-        throw YamlError(at(objs[i], octx) + ": " + e.what());
+        throw YamlError(io::withLine(objs[i], octx) + ": " + e.what());
       }
     }
   }
