@@ -112,6 +112,22 @@ BENCHMARK(BM_TensorIntegrator)
     ->Args({1, 1})->Args({4, 1})->Args({1, 0})->Args({4, 0})
     ->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
 
+// The same frame with source A's model (no first-return free space): the default's cost against A's.
+void BM_TensorIntegratorSourceA(benchmark::State& state) {
+  const OculusFrame& f = oculusFrame();
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+  integrate::TensorIntegratorConfig config = integratorConfig(static_cast<int>(state.range(0)));
+  config.model.first_return_free_log_odds = 0.0;
+  const integrate::TensorIntegrator integrator(config);
+  map::OccupancyMap m(mapConfig());
+  integrator.integrate(m, f.sonar, f.pose, f.image);
+  integrate::FrameStats total;
+  for (auto _ : state) accumulate(total, integrator.integrate(m, f.sonar, f.pose, f.image));
+  addStages(state, total);
+  state.SetLabel("1 thread, first_return_free_log_odds 0");
+}
+BENCHMARK(BM_TensorIntegratorSourceA)->Arg(1)->Arg(4)->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+
 void BM_TensorIntegratorFirstFrame(benchmark::State& state) {
   const OculusFrame& f = oculusFrame();
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);

@@ -209,39 +209,50 @@ inline Split split(double x, int n) {
   return {i0, n > 1 ? c - i0 : 0.0};
 }
 
-// The tensor for the hot loop: inlined trilinear interpolation plus a mask of the (bin, beam) cells
-// whose four corner nodes are zero in every level — there the interpolated value is exactly 0 and
-// neither the elevation nor the eight taps are needed — and a summed-area table of that mask so a whole
-// block can be recognised as lying in an all-zero part of the tensor.
+// The tensor for the hot loop: inlined trilinear interpolation, the value of every (bin, beam) cell
+// whose four corner nodes hold one value in every level (there the interpolated value is exactly that
+// value, and neither the elevation nor the eight taps are needed; NaN for the other cells), and
+// summed-area tables of the cells that are not zero and of the cells that are not `background`, so a
+// whole block can be recognised as lying in a part of the tensor that is constant. `background` is the
+// first-return free space (−first_return_free_log_odds), the value of every cell well in front of a
+// beam's first return; 0 when that is off.
 class TensorSampler {
  public:
-  explicit TensorSampler(const model::ProbabilityTensor& t)
-      : data_(t.data().data()), levels_(t.levels()), bins_(t.rangeBins()), beams_(t.beams()) {
+  TensorSampler(const model::ProbabilityTensor& t, float background)
+      : data_(t.data().data()), levels_(t.levels()), bins_(t.rangeBins()), beams_(t.beams()), background_(background) {
     level_stride_ = static_cast<size_t>(bins_) * static_cast<size_t>(beams_);
-    std::vector<char> node(level_stride_, 0);
-    for (int l = 0; l < levels_; ++l)
-      for (size_t i = 0; i < level_stride_; ++i) node[i] |= data_[static_cast<size_t>(l) * level_stride_ + i] != 0.0f;
-    cell_.assign(level_stride_, 0);
-    sat_.assign(static_cast<size_t>(bins_ + 1) * static_cast<size_t>(beams_ + 1), 0);
+    constexpr float kVarying = std::numeric_limits<float>::quiet_NaN();
+    std::vector<float> node(data_, data_ + level_stride_);  // the node's value if equal in every level
+    for (int l = 1; l < levels_; ++l)
+      for (size_t i = 0; i < level_stride_; ++i)
+        if (!(data_[static_cast<size_t>(l) * level_stride_ + i] == node[i])) node[i] = kVarying;
+    cell_.assign(level_stride_, kVarying);
+    const size_t sat_size = static_cast<size_t>(bins_ + 1) * static_cast<size_t>(beams_ + 1);
+    sat_.assign(sat_size, 0);
+    sat_background_.assign(sat_size, 0);
     for (int r = 0; r < bins_; ++r)
       for (int b = 0; b < beams_; ++b) {
         const int r1 = std::min(r + 1, bins_ - 1), b1 = std::min(b + 1, beams_ - 1);
-        const bool any = node[idx(r, b)] || node[idx(r1, b)] || node[idx(r, b1)] || node[idx(r1, b1)];
-        cell_[idx(r, b)] = any;
-        sat_[satIdx(r + 1, b + 1)] = any + sat_[satIdx(r, b + 1)] + sat_[satIdx(r + 1, b)] - sat_[satIdx(r, b)];
+        const float v = node[idx(r, b)];
+        const bool uniform = v == node[idx(r1, b)] && v == node[idx(r, b1)] && v == node[idx(r1, b1)];  // false for NaN
+        if (uniform) cell_[idx(r, b)] = v;
+        const int non_zero = !(uniform && v == 0.0f), non_background = !(uniform && v == background_);
+        sat_[satIdx(r + 1, b + 1)] = non_zero + sat_[satIdx(r, b + 1)] + sat_[satIdx(r + 1, b)] - sat_[satIdx(r, b)];
+        sat_background_[satIdx(r + 1, b + 1)] = non_background + sat_background_[satIdx(r, b + 1)] +
+                                                 sat_background_[satIdx(r + 1, b)] - sat_background_[satIdx(r, b)];
       }
   }
   int bins() const { return bins_; }
   int beams() const { return beams_; }
   int levels() const { return levels_; }
-  bool cellNonZero(int r0, int b0) const { return cell_[idx(r0, b0)] != 0; }
-  // Any non-zero cell with lower corner in [r_lo, r_hi] × [b_lo, b_hi] (inclusive, clamped)?
-  bool anyNonZero(int r_lo, int r_hi, int b_lo, int b_hi) const {
-    r_lo = std::clamp(r_lo, 0, bins_ - 1), r_hi = std::clamp(r_hi, 0, bins_ - 1);
-    b_lo = std::clamp(b_lo, 0, beams_ - 1), b_hi = std::clamp(b_hi, 0, beams_ - 1);
-    if (r_hi < r_lo || b_hi < b_lo) return false;
-    return sat_[satIdx(r_hi + 1, b_hi + 1)] - sat_[satIdx(r_lo, b_hi + 1)] - sat_[satIdx(r_hi + 1, b_lo)] +
-               sat_[satIdx(r_lo, b_lo)] > 0;
+  float background() const { return background_; }
+  // The cell's one value, or NaN if it varies.
+  float cellValue(int r0, int b0) const { return cell_[idx(r0, b0)]; }
+  // Any cell with lower corner in [r_lo, r_hi] × [b_lo, b_hi] (inclusive, clamped) that is not
+  // uniformly zero / not uniformly the background?
+  bool anyNonZero(int r_lo, int r_hi, int b_lo, int b_hi) const { return any(sat_, r_lo, r_hi, b_lo, b_hi); }
+  bool anyNonBackground(int r_lo, int r_hi, int b_lo, int b_hi) const {
+    return any(sat_background_, r_lo, r_hi, b_lo, b_hi);
   }
   float operator()(double level, const Split& r, const Split& b) const {
     const Split l = split(level, levels_);
@@ -260,11 +271,18 @@ class TensorSampler {
  private:
   size_t idx(int r, int b) const { return static_cast<size_t>(r) * static_cast<size_t>(beams_) + static_cast<size_t>(b); }
   size_t satIdx(int r, int b) const { return static_cast<size_t>(r) * static_cast<size_t>(beams_ + 1) + static_cast<size_t>(b); }
+  bool any(const std::vector<std::int32_t>& sat, int r_lo, int r_hi, int b_lo, int b_hi) const {
+    r_lo = std::clamp(r_lo, 0, bins_ - 1), r_hi = std::clamp(r_hi, 0, bins_ - 1);
+    b_lo = std::clamp(b_lo, 0, beams_ - 1), b_hi = std::clamp(b_hi, 0, beams_ - 1);
+    if (r_hi < r_lo || b_hi < b_lo) return false;
+    return sat[satIdx(r_hi + 1, b_hi + 1)] - sat[satIdx(r_lo, b_hi + 1)] - sat[satIdx(r_hi + 1, b_lo)] + sat[satIdx(r_lo, b_lo)] > 0;
+  }
   const float* data_;
   int levels_, bins_, beams_;
+  float background_;
   size_t level_stride_;
-  std::vector<char> cell_;
-  std::vector<std::int32_t> sat_;
+  std::vector<float> cell_;
+  std::vector<std::int32_t> sat_, sat_background_;
 };
 
 // Sub-block edge (voxels) for the finer planning of large blocks.
@@ -273,8 +291,9 @@ constexpr int kSubBlock = 8;
 // How the voxels of one block are evaluated (decided from the block's bounding sphere).
 enum class BlockKind {
   kGeneral,        // per voxel: coordinates, tensor where non-zero, free-space test
-  kZeroTensor,     // the tensor is zero over the whole block: only the free-space test per voxel
-  kConstant,       // zero tensor and a free-space decision common to the block: one delta for all
+  kUniformTensor,  // the tensor is one value over the whole block (0, or the first-return free space):
+                   // only the free-space test per voxel
+  kConstant,       // a uniform tensor and a free-space decision common to the block: one delta for all
 };
 
 // A cubic part of a block, in local voxel indices.
@@ -305,7 +324,7 @@ struct FastContext {
         prep(p),
         az(s.azimuthMin(), s.azimuthMax()),
         beams(p.ds, s.azimuthMin(), s.azimuthMax()),
-        sampler(p.tensor) {
+        sampler(p.tensor, static_cast<float>(-c.model.first_return_free_log_odds)) {
     const Pose sensor_from_world = world_from_sonar.inverse();
     rot = sensor_from_world.rotationMatrix();
     trans = sensor_from_world.position();
@@ -370,24 +389,25 @@ struct FastContext {
     return 0.0f;
   }
 
-  float delta(double px, double py, double pz, double r2, bool zero_tensor) const {
+  struct BlockPlan {
+    bool may_intersect = false;
+    BlockKind kind = BlockKind::kGeneral;
+    float tensor = 0.0f;    // kUniformTensor, kConstant: the tensor's one value over the block
+    float constant = 0.0f;  // kConstant: the whole delta (tensor + free space)
+  };
+
+  float delta(double px, double py, double pz, double r2, const BlockPlan& plan) const {
     const double r = std::sqrt(r2);
     const Split b = split(beams.beam(px, py), sampler.beams());
-    if (zero_tensor) return freeSpace(r, b);
+    if (plan.kind == BlockKind::kUniformTensor) return plan.tensor + freeSpace(r, b);
     const Split rb = split((r - bin_r0) * inv_bin, sampler.bins());
-    float d = 0.0f;
-    if (sampler.cellNonZero(rb.i0, b.i0)) {
+    float d = sampler.cellValue(rb.i0, b.i0);
+    if (std::isnan(d)) {
       const double elevation = r > 0.0 ? fastAsin(pz / r) : 0.0;
       d = sampler((elevation - level0) * inv_level_step, rb, b);
     }
     return d + freeSpace(r, b);
   }
-
-  struct BlockPlan {
-    bool may_intersect = false;
-    BlockKind kind = BlockKind::kGeneral;
-    float constant = 0.0f;
-  };
 
   // Conservative sector test of a block: its voxel centres lie in a sphere around the block centre;
   // may_intersect is false only if that sphere misses the FOV in range, elevation or azimuth. The same
@@ -436,11 +456,17 @@ struct FastContext {
       b_lo = std::max(b_lo, static_cast<int>(std::floor(prep.ds.azimuthToBeam(std::max(theta_lo, sonar.azimuthMin() - 1.0)))) - 1);
       b_hi = std::min(b_hi, static_cast<int>(std::ceil(prep.ds.azimuthToBeam(std::min(theta_hi, sonar.azimuthMax() + 1.0)))) + 1);
     }
-    if (sampler.anyNonZero(r_lo, r_hi, b_lo, b_hi)) return out;
-    out.kind = BlockKind::kZeroTensor;
+    if (!sampler.anyNonZero(r_lo, r_hi, b_lo, b_hi)) {
+      out.tensor = 0.0f;
+    } else if (sampler.background() != 0.0f && !sampler.anyNonBackground(r_lo, r_hi, b_lo, b_hi)) {
+      out.tensor = sampler.background();
+    } else {
+      return out;
+    }
+    out.kind = BlockKind::kUniformTensor;
     switch (config.free_space) {
-      case FreeSpaceMode::kNone: out.kind = BlockKind::kConstant; out.constant = 0.0f; break;
-      case FreeSpaceMode::kWholeFieldOfView: out.kind = BlockKind::kConstant; out.constant = free_delta; break;
+      case FreeSpaceMode::kNone: out.kind = BlockKind::kConstant; out.constant = out.tensor; break;
+      case FreeSpaceMode::kWholeFieldOfView: out.kind = BlockKind::kConstant; out.constant = out.tensor + free_delta; break;
       case FreeSpaceMode::kUpToLastReturn: {
         const auto& last = prep.last_return;
         const int lo = std::clamp(b_lo, 0, static_cast<int>(last.size()) - 1);
@@ -448,10 +474,10 @@ struct FastContext {
         const auto [mn, mx] = std::minmax_element(last.begin() + lo, last.begin() + hi + 1);
         if (d + rho < *mn) {
           out.kind = BlockKind::kConstant;
-          out.constant = free_delta;
+          out.constant = out.tensor + free_delta;
         } else if (d - rho >= *mx) {
           out.kind = BlockKind::kConstant;
-          out.constant = 0.0f;
+          out.constant = out.tensor;
         }
         break;
       }
@@ -527,16 +553,15 @@ FrameStats TensorIntegrator::integrate(map::OccupancyMap& map, const SonarDescri
             return true;
           });
         } else {
-          const bool zero_tensor = plan.kind == BlockKind::kZeroTensor;
           ctx.sweep(candidates[i], part, [&](size_t idx, double px, double py, double pz, double r2) {
-            map.update(voxels[idx], ctx.delta(px, py, pz, r2, zero_tensor));
+            map.update(voxels[idx], ctx.delta(px, py, pz, r2, plan));
             ++count;
             return true;
           });
         }
       };
       // Large blocks that are not constant as a whole are planned again per sub-block: a tighter
-      // bounding sphere finds more of the block in all-zero or constant parts of the tensor.
+      // bounding sphere finds more of the block in uniform or constant parts of the tensor.
       const int n = ctx.n;
       if (plans[i].kind == BlockKind::kConstant || n <= kSubBlock) {
         run(plans[i], SubBox{0, 0, 0, n});
