@@ -18,5 +18,6 @@ file(GLOB script_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*.s
 foreach(script IN LISTS script_tests)
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME script.${name} COMMAND bash ${script} $<TARGET_FILE:sonarmap_cli> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
-  set_tests_properties(script.${name} PROPERTIES TIMEOUT 900)
+  # Exit code 77 marks a script that does not apply to this build (ctest reports it as skipped).
+  set_tests_properties(script.${name} PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
 endforeach()
