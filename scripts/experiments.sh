@@ -162,6 +162,12 @@ def runtime(name):
     t = j.get("timing", {}).get("total_s") or j.get("totals", {}).get("total_s")
     return f(t, 0) if isinstance(t, (int, float)) else "n/a"
 print("## Lakebed (seed 1): free-space compensation and carving\n")
+def near_objects(name):  # "F1 / recall" of a map in each near-object region
+    cells = []
+    for tag in ["cube", "cage", "chair"]:
+        b = load(name, tag)
+        cells.append("n/a" if not b else f'{f(b["classification"]["f1"])} / {f(b["classification"]["recall"])}')
+    return cells
 def sp(c):  # precision without the voxels inside solids (below the floor), which the metric counts as correct
     i = c["interior_true_positive"]
     return (c["true_positive"] - i) / max(1, c["occupied"] - i)
@@ -172,10 +178,7 @@ for name in ["default", "source_a", "whole_fov", "no_compensation", "carving", "
     a = load(n)
     if not a: continue
     c = a["classification"]
-    near = []
-    for tag in ["cube", "cage", "chair"]:
-        b = load(n, tag)
-        near.append("n/a" if not b else f'{f(b["classification"]["f1"])} / {f(b["classification"]["recall"])}')
+    near = near_objects(n)
     print(f'| {name} | {f(c["f1"])} | {f(c["precision"])} | {f(c["recall"])} | {f(a["artefacts"]["fraction"])} | {f(sp(c))} | {c["occupied"]} | ' + " | ".join(near) + " |")
 print("\n## Lakebed, second seed (simulator noise seed 2; defaults tuned on seed 1)\n")
 print("| map | F1 | precision | recall | surface precision | cube F1 / R | cage F1 / R | chair F1 / R |")
@@ -184,10 +187,7 @@ for n in ["lakebed_seed2_default", "lakebed_seed2_whole_fov"]:
     a = load(n)
     if not a: continue
     c = a["classification"]
-    near = []
-    for tag in ["cube", "cage", "chair"]:
-        b = load(n, tag)
-        near.append("n/a" if not b else f'{f(b["classification"]["f1"])} / {f(b["classification"]["recall"])}')
+    near = near_objects(n)
     print(f'| {n} | {f(c["f1"])} | {f(c["precision"])} | {f(c["recall"])} | {f(sp(c))} | ' + " | ".join(near) + " |")
 print("\n## Precision-recall sweep, default lakebed map (seed 1)\n")
 a = load("lakebed_default")
