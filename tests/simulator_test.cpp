@@ -415,6 +415,45 @@ TEST(Simulator, BuiltinScenariosParse) {
   EXPECT_THROW(loadScenario("no_such_scenario"), std::invalid_argument);
 }
 
+// The validation scenario differs from the other two in bit depth, geometry, noise and gain.
+TEST(Simulator, HarbourIsTheValidationScenario) {
+  const Scenario h = loadScenario("harbour"), lake = loadScenario("lakebed"), bridge = loadScenario("bridge");
+  ASSERT_EQ(h.sensors.size(), 2u);
+  for (const auto& s : h.sensors) {
+    EXPECT_EQ(s.intensity_bits, 8);  // bridge: 16
+    EXPECT_EQ(s.beams, 256);
+    EXPECT_EQ(s.range_bins, 400);
+  }
+  int piles = 0;
+  for (const auto& o : h.scene.objects()) piles += o.vertical_axis;
+  EXPECT_EQ(piles, 6);
+  EXPECT_EQ(h.scene.objects().size(), 8u);  // + the quay wall and the mooring block
+  // The bed slopes: 5 m up over the 50 m towards the wall.
+  EXPECT_NEAR(h.scene.floorHeight(40, 0) - h.scene.floorHeight(0, 0), 4.0, 0.3);
+  EXPECT_GE(h.simulator.noise_floor, 2.0 * lake.simulator.noise_floor);
+  EXPECT_GE(h.simulator.noise_floor, 2.0 * bridge.simulator.noise_floor);
+  EXPECT_NE(h.simulator.tvg_exponent, lake.simulator.tvg_exponent);
+  EXPECT_NE(h.simulator.tvg_exponent, bridge.simulator.tvg_exponent);
+  EXPECT_NE(h.simulator.gain_db, lake.simulator.gain_db);
+  // Its images are as noisy as the independently simulated harbour (median ≈ 20, p90 ≈ 60
+  // of 255): the middle frame of each sonar, every pixel.
+  SimulatorConfig c = h.simulator;
+  const SonarSimulator sim(h.scene, c);
+  const auto truth = sampleTrajectory(h.trajectory, 0);
+  std::vector<float> values;
+  for (const auto& sonar : h.sensors) {
+    const PolarImage img = sim.render(sonar, truth[truth.size() / 2].pose * sonar.mounting, 20);
+    for (int r = 0; r < img.rows(); ++r)
+      for (int col = 0; col < img.cols(); ++col) values.push_back(img.at(r, col));
+  }
+  std::sort(values.begin(), values.end());
+  const double median = values[values.size() / 2], p90 = values[values.size() * 9 / 10];
+  EXPECT_GT(median, 15.0);
+  EXPECT_LT(median, 28.0);
+  EXPECT_GT(p90, 45.0);
+  EXPECT_LT(p90, 80.0);
+}
+
 TEST(Simulator, ScenarioErrorsNameTheLine) {
   const fs::path dir = tempDir("badscenario");
   std::string bad = kScenario;

@@ -1,5 +1,5 @@
 // sonarmap simulate: a simulated dataset (SPEC §8) with ground truth, from a built-in scenario
-// (bridge, lakebed) or a scenario YAML file (docs/simulator.md).
+// (bridge, harbour, lakebed) or a scenario YAML file (docs/simulator.md).
 #include <unistd.h>
 
 #include <chrono>
@@ -48,10 +48,10 @@ int run(SimulateCommand& c) {
 }
 
 const bool registered = registerCommand(
-    "simulate", "Simulate a sonar dataset with ground truth (built-in scenario bridge/lakebed, or a scenario YAML)",
+    "simulate", "Simulate a sonar dataset with ground truth (built-in scenario bridge/harbour/lakebed, or a scenario YAML)",
     [](CLI::App& sub) -> std::function<int()> {
       auto c = std::make_shared<SimulateCommand>();
-      sub.add_option("scenario", c->scenario, "Built-in scenario name (bridge, lakebed) or scenario YAML file")->required();
+      sub.add_option("scenario", c->scenario, "Built-in scenario name (bridge, harbour, lakebed) or scenario YAML file")->required();
       sub.add_option("-o,--output", c->output, "Dataset directory to write");
       sub.add_option("--frames", c->frames, "Number of frames, spread evenly over the whole trajectory (default: the scenario's)");
       sub.add_option("--seed", c->seed, "Random seed (default: the scenario's)");

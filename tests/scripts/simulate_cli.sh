@@ -38,6 +38,16 @@ grep -q 'seed: 5' "$OUT/bridge/ground_truth/scenario.yaml" || fail "bridge: --se
 # Measured (drifting) poses differ from the true ones at the end of the run.
 [ "$(tail -1 "$OUT/bridge/poses.csv")" != "$(tail -1 "$OUT/bridge/ground_truth/true_poses.csv")" ] || fail "bridge: no navigation drift"
 
+"$BIN" simulate harbour -o "$OUT/harbour" --frames 3 -q > "$OUT/harbour.log"
+check_dataset "$OUT/harbour" 6 starboard forward_down
+[ "$(grep -c '^pile_' "$OUT/harbour/ground_truth/objects.csv")" -eq 6 ] || fail "harbour: not 6 piles in objects.csv"
+grep -q '^quay_wall,' "$OUT/harbour/ground_truth/objects.csv" || fail "harbour objects.csv has no quay wall"
+# Its ground truth works with evaluate (a coarse map keeps this quick).
+printf 'map: {voxel_size_m: 0.5}\n' > "$OUT/coarse.yaml"
+"$BIN" map "$OUT/harbour" -o "$OUT/harbour_map" -c "$OUT/coarse.yaml" -q --no-voxels-csv > /dev/null || fail "harbour: map failed"
+"$BIN" evaluate "$OUT/harbour_map" --ground-truth "$OUT/harbour" > "$OUT/harbour_eval.txt" || fail "harbour: evaluate failed"
+grep -q 'pile_1' "$OUT/harbour_eval.txt" || fail "harbour: evaluate does not report the piles"
+
 # The recorded scenario re-runs to the same images.
 "$BIN" simulate "$OUT/bridge/ground_truth/scenario.yaml" -o "$OUT/bridge2" -q > /dev/null
 cmp -s "$OUT/bridge/images/horizontal/000001.png" "$OUT/bridge2/images/horizontal/000001.png" || fail "re-run differs"

@@ -204,6 +204,78 @@ simulator:
   return y.str();
 }
 
+// The validation scenario: nothing in it was used to choose a default. It differs from lakebed and
+// bridge in every respect the defaults could be tuned to: geometry (a vertical quay wall, a row of
+// thin piles, a block on a bed that slopes up towards the wall), noise (a floor ~3× theirs: median
+// ≈ 20, p90 ≈ 60 of 255), gain (range-compensating TVG, a different compression), bit depth (two
+// 8-bit sonars of 256 beams × 400 bins, neither horizontal nor vertical like the bridge's) and
+// trajectory (a pass parallel to the wall, sonars looking sideways).
+std::string harbourYaml() {
+  std::ostringstream y;
+  y << R"(# Validation scenario (docs/simulator.md): a harbour. A quay wall (vertical face at x = 40 m), a row of
+# 6 piles (0.7 m diameter, 4 m apart) 6 m in front of it, a mooring block on a bed that slopes up
+# from 10 m depth to 5.5 m at the wall; a vehicle at 2.5 m depth passing parallel to the wall with two
+# 8-bit sonars looking to starboard. Noisier than lakebed and bridge. Do not tune defaults on it.
+name: harbour
+seed: 1
+frames: 0              # 0: from trajectory.frame_rate_hz (41 frames, 82 images)
+scene:
+  world_frame: ENU
+  floor:
+    type: height_field
+    z_m: -10.0
+    extent_m: [-5, 45, -25, 25]
+    resolution_m: 0.25
+    reflectivity: 0.35
+    grid_m: [[0, 5], [0, 5]]   # a plane rising 5 m from x = -5 to x = 45 (slope 1:10)
+    dunes: {seed: 23, amplitude_m: 0.08, wavelength_min_m: 2, wavelength_max_m: 8, components: 8, direction_spread_deg: 60}
+  objects:
+    - {name: quay_wall, type: box, centre_m: [42, 0, -5], size_m: [4, 50, 12], rpy_deg: [0, 0, 0], reflectivity: 0.9}
+    - {name: mooring_block, type: box, centre_m: [28, -5, -6.3], size_m: [1.5, 1.5, 1.0], rpy_deg: [0, 0, 30], reflectivity: 1.0}
+)";
+  for (int i = 0; i < 6; ++i) {
+    y << "    - {name: pile_" << (i + 1) << ", type: cylinder, base_m: " << vec(34.0, -10.0 + 4.0 * i, -11.0)
+      << ", height_m: 12.0, radius_m: 0.35, reflectivity: 1.0}\n";
+  }
+  y << R"(sensors:
+  - id: starboard
+    beams: 256
+    range_bins: 400
+    range_min_m: 0.5
+    range_max_m: 25.0
+    fov_deg: 100
+    elevation_aperture_deg: 20
+    intensity_bits: 8
+    mounting: {xyz_m: [0.3, -0.2, 0.0], rpy_deg: [0.0, 10.0, -70.0]}
+  - id: forward_down
+    beams: 256
+    range_bins: 400
+    range_min_m: 0.5
+    range_max_m: 20.0
+    fov_deg: 60
+    elevation_aperture_deg: 12
+    intensity_bits: 8
+    mounting: {xyz_m: [0.5, 0.0, -0.1], rpy_deg: [0.0, 25.0, -30.0]}
+trajectory:
+  type: waypoints
+  waypoints_m: [[20, -16, -2.5], [20, 16, -2.5]]
+  speed_mps: 0.8
+  frame_rate_hz: 1.0
+  yaw_deg: follow
+navigation_drift: {fraction_of_distance: 0.003, direction_walk_rad_per_sqrt_m: 0.02}
+simulator:
+  rays_azimuth: 2
+  absorption_db_per_m: 0.2
+  gain_db: -1
+  tvg_exponent: 1.5
+  saturation: 0.005
+  gamma: 0.4
+  noise_floor: 0.068
+  side_lobe_fraction: 0.03
+)";
+  return y.str();
+}
+
 void parseSimulatorKeys(const YAML::Node& n, const std::string& ctx, SimulatorConfig& c) {
   io::requireKeys(n, {"rays_azimuth", "rays_elevation", "beam_width_scale", "elevation_pattern", "elevation_edge_gain",
                       "footprint_spread", "max_footprint_bins", "lambert_exponent", "spreading_exponent", "reference_range_m",
@@ -318,12 +390,13 @@ const SimulatorConfig& Scenario::simulatorFor(const std::string& sensor_id) cons
   return it == sensor_simulator.end() ? simulator : it->second;
 }
 
-std::vector<std::string> builtinScenarioNames() { return {"bridge", "lakebed"}; }
+std::vector<std::string> builtinScenarioNames() { return {"bridge", "harbour", "lakebed"}; }
 
 std::string builtinScenarioYaml(const std::string& name) {
   if (name == "lakebed") return lakebedYaml();
   if (name == "bridge") return bridgeYaml();
-  throw std::invalid_argument("unknown built-in scenario '" + name + "' (bridge, lakebed)");
+  if (name == "harbour") return harbourYaml();
+  throw std::invalid_argument("unknown built-in scenario '" + name + "' (bridge, harbour, lakebed)");
 }
 
 Scenario parseScenario(const YAML::Node& node, const std::string& context, const std::string& base_dir) {
@@ -394,7 +467,7 @@ Scenario loadScenario(const std::string& name_or_path) {
       return parseScenario(node, "built-in scenario " + n, fs::current_path().string());
     }
   if (!fs::exists(name_or_path))
-    throw std::invalid_argument("'" + name_or_path + "' is neither a built-in scenario (bridge, lakebed) nor a file");
+    throw std::invalid_argument("'" + name_or_path + "' is neither a built-in scenario (bridge, harbour, lakebed) nor a file");
   return parseScenario(io::loadYamlFile(name_or_path), name_or_path, fs::path(name_or_path).parent_path().string());
 }
 
