@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR="${BUILD_DIR:-build-fuzz}"
 FUZZ_TIME="${FUZZ_TIME:-60}"
-DATA="$PWD/../shared/data"
+DATA="$PWD/tests/data"
 SAN="-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer"
 
 CXX=clang++ cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSONARMAP_BUILD_FUZZERS=ON \
@@ -17,7 +17,7 @@ cmake --build "$BUILD_DIR" --target oculus_fuzz aris_fuzz -j "${JOBS:-2}"
 corpus="$BUILD_DIR/fuzz/corpus"
 mkdir -p "$corpus/oculus" "$corpus/aris" "$BUILD_DIR/fuzz/artifacts"
 # Seeds: the real Oculus pings, a shrunken copy (4 range rows) so mutations stay fast, and a small
-# two-frame ARIS file (there is no real .aris file in shared/data).
+# two-frame ARIS file (there is no real .aris file in tests/data).
 cp "$DATA/oculus_m1200d/one_ping_8bit.raw" "$corpus/oculus/"
 python3 - "$DATA/oculus_m1200d/one_ping_8bit.raw" "$corpus" <<'PY'
 import struct, sys

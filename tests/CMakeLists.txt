@@ -7,7 +7,7 @@ target_link_libraries(sonarmap_tests PRIVATE sonarmap::sonarmap GTest::gtest GTe
 target_include_directories(sonarmap_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(sonarmap_tests PRIVATE
   SONARMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  SONARMAP_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  SONARMAP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
   SONARMAP_CLI="$<TARGET_FILE:sonarmap_cli>")
 sonarmap_target_defaults(sonarmap_tests)
 add_dependencies(sonarmap_tests sonarmap_cli)

@@ -11,6 +11,7 @@
 #include "sonarmap/io/png_image.h"
 #include "sonarmap/io/sonar_yaml.h"
 #include "sonarmap/io/yaml_fields.h"
+#include "test_data.h"
 
 namespace sonarmap::io {
 namespace {
@@ -30,7 +31,7 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-const std::string kOculus = std::string(SONARMAP_SHARED_DATA_DIR) + "/oculus_m1200d/three_pings_8bit.raw";
+const std::string kOculus = std::string(SONARMAP_TEST_DATA_DIR) + "/oculus_m1200d/three_pings_8bit.raw";
 
 TEST(Convert, OculusToDatasetWithStaticPose) {
   const fs::path out = freshDir("oculus");

@@ -4,15 +4,16 @@
 #include <cmath>
 
 #include "sonarmap/io/didson_reader.h"
+#include "test_data.h"
 
 namespace sonarmap::io {
 namespace {
 
-const std::string kDir = std::string(SONARMAP_SHARED_DATA_DIR) + "/didson_hull";
+using test::testData;
 
 TEST(Didson, BackgroundFrames) {
-  EXPECT_EQ(detectSonarFormat(kDir + "/background"), SonarFormat::kDidson);
-  DidsonReader reader(kDir + "/background");
+  EXPECT_EQ(detectSonarFormat(testData("didson_hull/background")), SonarFormat::kDidson);
+  DidsonReader reader(testData("didson_hull/background"));
   EXPECT_EQ(reader.size(), 116u);
   SonarFrame f;
   double last = -1;
@@ -38,7 +39,7 @@ TEST(Didson, BackgroundFrames) {
 }
 
 TEST(Didson, TestFramesAndFirstFrameTime) {
-  DidsonReader reader(kDir + "/test");
+  DidsonReader reader(testData("didson_hull/test"));
   EXPECT_EQ(reader.size(), 5u);
   SonarFrame f;
   ASSERT_TRUE(reader.next(f));

@@ -3,6 +3,7 @@
 #include "sonarmap/image/histogram.h"
 #include "sonarmap/image/preprocess.h"
 #include "sonarmap/io/oculus_reader.h"
+#include "test_data.h"
 
 namespace sonarmap {
 namespace {
@@ -48,7 +49,7 @@ TEST(Histogram, FlooringEffectsMatchFloorImage) {
 }
 
 TEST(Histogram, RealOculusPingIsMonotonic) {
-  const auto frames = io::readOculusFile(std::string(SONARMAP_SHARED_DATA_DIR) + "/oculus_m1200d/one_ping_8bit.raw");
+  const auto frames = io::readOculusFile(test::testData("oculus_m1200d/one_ping_8bit.raw"));
   const auto effects = flooringEffects({frames[0].image}, {10, 20, 30, 40, 50});
   for (std::size_t i = 1; i < effects.size(); ++i) EXPECT_GE(effects[i].zero_after, effects[i - 1].zero_after);
   EXPECT_EQ(effects[0].total, 703u * 256u);

@@ -1,4 +1,4 @@
-// Source B's learned models on the real DIDSON hull data (../shared/data/didson_hull): the files
+// Source B's learned models on the real DIDSON hull data (tests/data/didson_hull): the files
 // are what we think they are, and the leave-one-frame-out pipeline of `sonarmap learned-eval`
 // gives the numbers docs/learned_models.md reports.
 #include <gtest/gtest.h>
@@ -9,11 +9,12 @@
 #include "sonarmap/io/learned_model_file.h"
 #include "sonarmap/io/png_image.h"
 #include "sonarmap/model/learned_model.h"
+#include "test_data.h"
 
 namespace sonarmap::model {
 namespace {
 
-const std::string kDir = std::string(SONARMAP_SHARED_DATA_DIR) + "/didson_hull";
+const std::string kDir = std::string(SONARMAP_TEST_DATA_DIR) + "/didson_hull";
 
 struct Frame {
   PolarImage image;
@@ -24,7 +25,7 @@ struct Frame {
 class DidsonHull : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    if (!std::filesystem::is_directory(kDir)) return;
+    if (!std::filesystem::is_directory(kDir)) return;  // SetUp() fails every test with the reason
     background_ = io::listPngFiles(kDir + "/background");
     for (const auto& raw : io::listPngFiles(kDir + "/test")) {
       std::string stem = std::filesystem::path(raw).stem().string();
@@ -39,7 +40,10 @@ class DidsonHull : public ::testing::Test {
     }
   }
   void SetUp() override {
-    if (!std::filesystem::is_directory(kDir)) GTEST_SKIP() << "no real data at " << kDir;
+    // The data is part of the checkout: its absence is a failure, never a skip.
+    ASSERT_TRUE(std::filesystem::is_directory(kDir)) << "test data missing: " << kDir << " (see tests/data/README.md)";
+    ASSERT_EQ(background_.size(), 116u) << kDir;
+    ASSERT_EQ(frames_.size(), 5u) << kDir;
   }
 
   // Leave-one-frame-out Bayesian-image score, as `sonarmap learned-eval` computes it.
@@ -85,7 +89,7 @@ TEST_F(DidsonHull, FilesAreWhatTheEvaluationAssumes) {
     EXPECT_EQ(beams, expected[k]) << k;
   }
   // The annotation is in the grey channel: alpha is 255 everywhere (the data README says alpha).
-  const PolarImage alpha = io::readPngAlpha(kDir + "/test/annotated/1468970745714629_annotated.png");
+  const PolarImage alpha = io::readPngAlpha(test::testData("didson_hull/test/annotated/1468970745714629_annotated.png"));
   EXPECT_EQ(alpha.countNonZero(), alpha.data().size());
 }
 

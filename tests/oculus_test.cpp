@@ -9,18 +9,15 @@
 #include <numbers>
 
 #include "sonarmap/io/oculus_reader.h"
+#include "test_data.h"
 
 namespace sonarmap::io {
 namespace {
 
 namespace fs = std::filesystem;
-const std::string kDir = std::string(SONARMAP_SHARED_DATA_DIR) + "/oculus_m1200d";
+using test::readTestData;
+using test::testData;
 constexpr double kDeg = std::numbers::pi / 180.0;
-
-std::vector<std::uint8_t> slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 std::string tempFile(const std::string& name, const std::vector<std::uint8_t>& bytes) {
   const fs::path dir = fs::temp_directory_path() / ("sonarmap_oculus_test_" + std::to_string(::getpid()));
@@ -52,7 +49,7 @@ std::string errorOf(const std::function<void()>& f) {
 }
 
 TEST(Oculus, OnePingHeaderValues) {
-  const auto bytes = slurp(kDir + "/one_ping_8bit.raw");
+  const auto bytes = readTestData("oculus_m1200d/one_ping_8bit.raw");
   ASSERT_EQ(bytes.size(), 182016u);
   const OculusPing p = parseOculusPing(detail::ByteView(bytes, "one_ping"));
   EXPECT_EQ(p.src_device_id, 7892);  // 0x1ed4
@@ -99,7 +96,7 @@ TEST(Oculus, OnePingHeaderValues) {
 }
 
 TEST(Oculus, FrameInSonarmapConventions) {
-  const auto frames = readOculusFile(kDir + "/one_ping_8bit.raw");
+  const auto frames = readOculusFile(testData("oculus_m1200d/one_ping_8bit.raw"));
   ASSERT_EQ(frames.size(), 1u);
   const SonarFrame& f = frames[0];
   const SonarDescription& s = f.sonar;
@@ -114,17 +111,17 @@ TEST(Oculus, FrameInSonarmapConventions) {
   EXPECT_EQ(s.intensity_bits, 8);
   EXPECT_NO_THROW(s.validate());
   // Columns reversed: sonarmap column c = Oculus beam 255 − c.
-  const OculusPing p = parseOculusPing(detail::ByteView(slurp(kDir + "/one_ping_8bit.raw"), "x"));
+  const OculusPing p = parseOculusPing(detail::ByteView(readTestData("oculus_m1200d/one_ping_8bit.raw"), "x"));
   for (int r : {0, 100, 702})
     for (int c : {0, 17, 255}) EXPECT_EQ(f.image.at(r, c), p.image.at(r, 255 - c));
   EXPECT_NEAR(f.metadata.at("frequency_hz"), 2098880.597, 1e-3);
   EXPECT_EQ(f.metadata.at("gain_percent"), 50.0);
   EXPECT_EQ(f.metadata.count("temperature_c"), 0u);  // the file's 2.6e-76 is not reported
-  EXPECT_EQ(f.source, kDir + "/one_ping_8bit.raw@0");
+  EXPECT_EQ(f.source, testData("oculus_m1200d/one_ping_8bit.raw@0"));
 }
 
 TEST(Oculus, ThreePings) {
-  OculusReader reader(kDir + "/three_pings_8bit.raw");
+  OculusReader reader(testData("oculus_m1200d/three_pings_8bit.raw"));
   SonarFrame f;
   std::vector<double> times;
   std::vector<std::uint32_t> ids;
@@ -138,18 +135,18 @@ TEST(Oculus, ThreePings) {
   EXPECT_NEAR(times[1] - times[0], 0.062502130, 1e-9);
   EXPECT_NEAR(times[2] - times[1], 0.062502097, 1e-9);
   // The first ping of the three-ping file is the one-ping file's ping.
-  const auto one = slurp(kDir + "/one_ping_8bit.raw"), three = slurp(kDir + "/three_pings_8bit.raw");
+  const auto one = readTestData("oculus_m1200d/one_ping_8bit.raw"), three = readTestData("oculus_m1200d/three_pings_8bit.raw");
   EXPECT_TRUE(std::equal(one.begin(), one.end(), three.begin()));
 }
 
 TEST(Oculus, FactoryDetectsOculus) {
-  EXPECT_EQ(detectSonarFormat(kDir + "/one_ping_8bit.raw"), SonarFormat::kOculus);
-  auto reader = openSonarReader(kDir + "/three_pings_8bit.raw");
+  EXPECT_EQ(detectSonarFormat(testData("oculus_m1200d/one_ping_8bit.raw")), SonarFormat::kOculus);
+  auto reader = openSonarReader(testData("oculus_m1200d/three_pings_8bit.raw"));
   EXPECT_EQ(reader->format(), "oculus");
 }
 
 TEST(Oculus, TruncatedFilesAreClearErrors) {
-  const auto bytes = slurp(kDir + "/three_pings_8bit.raw");
+  const auto bytes = readTestData("oculus_m1200d/three_pings_8bit.raw");
   for (std::size_t cut : {std::size_t{10}, std::size_t{100}, std::size_t{600}, std::size_t{182015}, std::size_t{182016 + 8},
                           std::size_t{182016 + 5000}, bytes.size() - 1}) {
     const std::string path = tempFile("cut_" + std::to_string(cut) + ".raw", {bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(cut)});
@@ -162,7 +159,7 @@ TEST(Oculus, TruncatedFilesAreClearErrors) {
 }
 
 TEST(Oculus, CorruptedFieldsAreClearErrors) {
-  const auto good = slurp(kDir + "/three_pings_8bit.raw");
+  const auto good = readTestData("oculus_m1200d/three_pings_8bit.raw");
   struct Case {
     std::size_t at;
     std::uint32_t value;

@@ -1,5 +1,6 @@
 // sonarmap learned-eval: evaluate source B's learned noise/detection models and plain flooring on
-// the real data in ../shared/data (docs/learned_models.md has the method, the tables and caveats).
+// the real data (DIDSON: tests/data/didson_hull; the ARIS water-tank images are not redistributable
+// and come from the user) — docs/learned_models.md has the method, the tables and caveats.
 //
 // DIDSON (didson_hull/): noise model from background/ (noise only); detection model from the
 //   frames of test/ leaving one out (5 folds); on the frame left out, the Bayesian image [B 3-7]

@@ -4,8 +4,9 @@
 # $1 = sonarmap binary, $2 = source dir, $3 = build dir.
 set -euo pipefail
 BIN="$1"; SRC="$2"; BUILD="$3"
-DATA="$SRC/../shared/data/didson_hull"
-if [ ! -d "$DATA" ]; then echo "SKIP: no real data at $DATA"; exit 0; fi
+DATA="$SRC/tests/data/didson_hull"
+# The data is part of the checkout (tests/data/README.md): its absence is a failure, not a skip.
+[ -d "$DATA/background" ] && [ -d "$DATA/test" ] || { echo "FAIL: test data missing: $DATA"; exit 1; }
 WORK="$(mktemp -d "$BUILD/calibrate_cli.XXXXXX")"
 trap 'rm -rf "$WORK"' EXIT
 fail() { echo "FAIL: $*"; exit 1; }
@@ -47,15 +48,27 @@ mkdir -p "$WORK/empty"
 must_fail "$WORK/empty" "$BIN" calibrate --noise "$WORK/empty" --objects "$WORK/objects" -o "$WORK/x.json"
 must_fail "$WORK/missing" "$BIN" calibrate --noise "$WORK/missing" --objects "$WORK/objects" -o "$WORK/x.json"
 mkdir -p "$WORK/mixed" && cp "$WORK/noise/"*.png "$WORK/mixed/"
-ARIS="$SRC/../shared/data/aris_watertank/Images/marine-debris-aris3k-0.png"
-cp "$ARIS" "$WORK/mixed/zz_other_size.png"
+# An 8-bit grey PNG of another size (320 x 480, the shape of an ARIS fan image), written here with
+# Python's zlib so that no image of unknown licence is needed.
+OTHER="$WORK/other_size_320x480.png"
+python3 - "$OTHER" <<'PY'
+import struct, sys, zlib
+w, h = 320, 480
+def chunk(tag, data):
+    return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data))
+rows = b"".join(b"\0" + bytes((x + y) % 256 for x in range(w)) for y in range(h))
+png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 0, 0, 0, 0)) \
+    + chunk(b"IDAT", zlib.compress(rows)) + chunk(b"IEND", b"")
+open(sys.argv[1], "wb").write(png)
+PY
+cp "$OTHER" "$WORK/mixed/zz_other_size.png"
 must_fail "zz_other_size.png" "$BIN" calibrate --noise "$WORK/mixed" --objects "$WORK/objects" -o "$WORK/x.json"
 mkdir -p "$WORK/broken" && cp "$WORK/noise/"*.png "$WORK/broken/" && echo "not a png" > "$WORK/broken/zz_broken.png"
 must_fail "zz_broken.png" "$BIN" calibrate --noise "$WORK/broken" --objects "$WORK/objects" -o "$WORK/x.json"
 must_fail "--cell" "$BIN" calibrate --noise "$WORK/noise" --objects "$WORK/objects" -o "$WORK/x.json" --cell 0,4
 must_fail "--bins" "$BIN" calibrate --noise "$WORK/noise" --objects "$WORK/objects" -o "$WORK/x.json" --bins nonsense
 [ ! -e "$WORK/x.json" ] || fail "a failed calibrate left an output"
-must_fail "marine-debris-aris3k-0.png" "$BIN" bayes-image "$WORK/model.json" "$ARIS" -o "$WORK/y.png"
+must_fail "other_size_320x480.png" "$BIN" bayes-image "$WORK/model.json" "$OTHER" -o "$WORK/y.png"
 head -c 1000 "$WORK/model.json" > "$WORK/truncated.json"
 must_fail "truncated.json" "$BIN" bayes-image "$WORK/truncated.json" "$IMG" -o "$WORK/y.png"
 sed 's/"floor":0.0001/"floor":0.0002/' "$WORK/model.json" > "$WORK/edited.json"

@@ -2,7 +2,8 @@
 # `sonarmap convert` and `sonarmap stats` on the real data. $1 = sonarmap binary, $2 = source dir, $3 = build dir.
 set -euo pipefail
 bin="$1"; src="$2"; build="$3"
-data="$src/../shared/data"
+data="$src/tests/data"
+[ -f "$data/oculus_m1200d/three_pings_8bit.raw" ] && [ -d "$data/didson_hull/test" ] || { echo "FAIL: test data missing under $data"; exit 1; }
 out="$(mktemp -d "$build/convert_cli.XXXXXX")"
 trap 'rm -rf "$out"' EXIT
 

@@ -1,6 +1,6 @@
 #pragma once
 // DIDSON frames stored as polar PNG + per-frame JSON, the layout of the public
-// pvazteixeira/multibeam data (shared/data/didson_hull):
+// pvazteixeira/multibeam data (tests/data/didson_hull):
 //
 //   <dir>/<t>.png or <t>_raw.png   8-bit grey, num_beams columns × num_bins rows
 //   <dir>/<t>.json                  {fov (rad), min_range, max_range (m), num_beams, num_bins,
