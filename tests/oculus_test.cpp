@@ -117,7 +117,7 @@ TEST(Oculus, FrameInSonarmapConventions) {
   EXPECT_NEAR(f.metadata.at("frequency_hz"), 2098880.597, 1e-3);
   EXPECT_EQ(f.metadata.at("gain_percent"), 50.0);
   EXPECT_EQ(f.metadata.count("temperature_c"), 0u);  // the file's 2.6e-76 is not reported
-  EXPECT_EQ(f.source, testData("oculus_m1200d/one_ping_8bit.raw@0"));
+  EXPECT_EQ(f.source, testData("oculus_m1200d/one_ping_8bit.raw") + "@0");
 }
 
 TEST(Oculus, ThreePings) {
