@@ -15,6 +15,7 @@ PACKAGES=(
   libembree-dev libassimp-dev                 # simulator ray casting, meshes
   clang libclang-rt-14-dev                    # libFuzzer targets
   python3 python3-numpy                       # checks of .npy outputs in tests
+  nodejs chromium                             # report.html: esbuild bundles three.js; browser test (headless Chromium)
 )
 
 missing=()
@@ -26,4 +27,16 @@ if ((${#missing[@]})); then
   export DEBIAN_FRONTEND=noninteractive
   $SUDO apt-get update -qq
   $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# npm comes with Debian's nodejs as its own package; some machines ship a Node.js that bundles it.
+if ! command -v npm >/dev/null; then
+  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends npm
+fi
+# The report's page script (three.js, bundled by esbuild) and its browser test (playwright-core, a
+# version that runs on Debian 12's Node.js 18): versions pinned by web/package-lock.json.
+WEB="$(cd "$(dirname "$0")/../web" && pwd)"
+if [ ! -d "$WEB/node_modules/three" ] || [ "$WEB/package-lock.json" -nt "$WEB/node_modules/.package-lock.json" ]; then
+  npm ci --prefix "$WEB" --no-audit --no-fund --loglevel=error
 fi

@@ -146,7 +146,7 @@ TEST(MapPipeline, SyntheticDataset) {
 
   // Outputs: the map file round-trips, run.json and the exports exist.
   const std::string out = dir + "_out";
-  io::writeMappingOutputs(result, dataset, config, out);
+  io::writeMappingOutputs(result, dataset, config, out, {.voxels_csv = true});
   EXPECT_EQ(io::mapChecksum(io::loadMap(out + "/map.vdb")), io::mapChecksum(m));
   for (const char* f : {"occupied.ply", "voxels.csv", "run.json"}) EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
   fs::remove_all(out);

@@ -15,7 +15,7 @@ namespace {
 
 struct MapCommand {
   std::string dataset, output, config, format = "vdb";
-  bool quiet = false, no_voxels_csv = false;
+  bool quiet = false, voxels_csv = false, no_voxels_csv = false;
 };
 
 void drawProgress(size_t done, size_t total) {
@@ -33,17 +33,17 @@ int run(const MapCommand& c) {
   const io::Dataset dataset = io::readDataset(c.dataset);
   const bool bar = !c.quiet && ::isatty(STDERR_FILENO);
   const io::MappingResult result = io::runMapping(dataset, config, bar ? io::ProgressCallback(drawProgress) : io::ProgressCallback());
-  io::writeMappingOutputs(result, dataset, config, c.output, {.voxels_csv = !c.no_voxels_csv});
+  io::writeMappingOutputs(result, dataset, config, c.output, {.voxels_csv = c.voxels_csv});
   const io::MapSummary s = io::summarizeMap(result.map);
   std::cout << result.frames.size() << " frames in " << result.total_s << " s ("
             << (result.frames.empty() ? 0.0 : result.total_s / static_cast<double>(result.frames.size())) << " s/frame): "
             << s.observed << " observed voxels, " << s.occupied << " occupied, " << s.blocks << " blocks → " << c.output
-            << (c.no_voxels_csv ? "/{map.vdb, occupied.ply, run.json}\n" : "/{map.vdb, occupied.ply, voxels.csv, run.json}\n");
+            << (c.voxels_csv ? "/{map.vdb, occupied.ply, voxels.csv, run.json}\n" : "/{map.vdb, occupied.ply, run.json}\n");
   return 0;
 }
 
 const bool registered = registerCommand(
-    "map", "Build an occupancy map from a dataset directory (writes map.vdb, occupied.ply, voxels.csv, run.json)",
+    "map", "Build an occupancy map from a dataset directory (writes map.vdb, occupied.ply, run.json; voxels.csv on request)",
     [](CLI::App& sub) -> std::function<int()> {
       auto c = std::make_shared<MapCommand>();
       sub.add_option("dataset", c->dataset, "Dataset directory (dataset.yaml, poses.csv, frames.csv, images/)")->required();
@@ -51,8 +51,11 @@ const bool registered = registerCommand(
       sub.add_option("-c,--config", c->config, "Mapping config YAML (see `sonarmap config --defaults`)");
       sub.add_option("--format", c->format, "Map file format (vdb)")->check(CLI::IsMember({"vdb"}));
       sub.add_flag("-q,--quiet", c->quiet, "No progress bar");
-      sub.add_flag("--no-voxels-csv", c->no_voxels_csv,
-                   "Do not write voxels.csv (every observed voxel as text, GBs for fine maps); removes one left by an earlier run");
+      sub.add_flag("--voxels-csv", c->voxels_csv,
+                   "Also write voxels.csv: every observed voxel as text (~36 B each, GBs for fine maps). Without it, a "
+                   "voxels.csv left by an earlier run is removed");
+      sub.add_flag("--no-voxels-csv", c->no_voxels_csv, "The default (no voxels.csv); accepted for older scripts")
+          ->excludes("--voxels-csv");
       return [c] { return run(*c); };
     });
 

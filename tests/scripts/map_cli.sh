@@ -24,7 +24,7 @@ grep -q "voxel_size_m: 0.1" "$WORK/defaults.yaml" || fail "defaults lack voxel_s
 "$SONARMAP" config --check "$WORK/defaults.yaml" | diff - "$WORK/defaults.yaml" || fail "defaults do not reload to themselves"
 
 # map (in a pipe: no progress bar on stderr).
-"$SONARMAP" map "$WORK/ds" -o "$WORK/out" -c "$WORK/defaults.yaml" >"$WORK/map.txt" 2>"$WORK/map_err.txt"
+"$SONARMAP" map "$WORK/ds" -o "$WORK/out" -c "$WORK/defaults.yaml" --voxels-csv >"$WORK/map.txt" 2>"$WORK/map_err.txt"
 [ ! -s "$WORK/map_err.txt" ] || fail "map wrote to stderr in a pipe: $(cat "$WORK/map_err.txt")"
 for f in map.vdb occupied.ply voxels.csv run.json; do [ -s "$WORK/out/$f" ] || fail "missing $f"; done
 python3 - "$WORK/out/run.json" <<'PY'
@@ -39,12 +39,15 @@ PY
 ls "$WORK/out" | grep -q tmp && fail "temporary files left in OUT"
 head -1 "$WORK/out/voxels.csv" | grep -qx "x,y,z,log_odds,probability" || fail "csv header"
 
-# --no-voxels-csv: same map, no voxels.csv, and the earlier run's voxels.csv is removed (no mixed runs).
+# Without --voxels-csv (the default): same map, no voxels.csv, and the earlier run's voxels.csv is
+# removed (no mixed runs). --no-voxels-csv is still accepted and means the same.
 cp -r "$WORK/out" "$WORK/out2"
-"$SONARMAP" map "$WORK/ds" -o "$WORK/out2" -c "$WORK/defaults.yaml" --no-voxels-csv >/dev/null
-[ ! -e "$WORK/out2/voxels.csv" ] || fail "--no-voxels-csv left voxels.csv"
-for f in map.vdb occupied.ply run.json; do [ -s "$WORK/out2/$f" ] || fail "--no-voxels-csv: missing $f"; done
-cmp -s "$WORK/out/occupied.ply" "$WORK/out2/occupied.ply" || fail "--no-voxels-csv changed the map"
+"$SONARMAP" map "$WORK/ds" -o "$WORK/out2" -c "$WORK/defaults.yaml" >/dev/null
+[ ! -e "$WORK/out2/voxels.csv" ] || fail "the default run left voxels.csv"
+for f in map.vdb occupied.ply run.json; do [ -s "$WORK/out2/$f" ] || fail "default run: missing $f"; done
+cmp -s "$WORK/out/occupied.ply" "$WORK/out2/occupied.ply" || fail "leaving out voxels.csv changed the map"
+"$SONARMAP" map "$WORK/ds" -o "$WORK/out2" -c "$WORK/defaults.yaml" --no-voxels-csv >/dev/null || fail "--no-voxels-csv refused"
+if "$SONARMAP" map "$WORK/ds" -o "$WORK/out2" --voxels-csv --no-voxels-csv >/dev/null 2>&1; then fail "--voxels-csv with --no-voxels-csv accepted"; fi
 
 # info
 "$SONARMAP" info "$WORK/out/map.vdb" >"$WORK/info.txt"

@@ -44,13 +44,13 @@ MappingResult runMapping(const Dataset& dataset, const MappingConfig& config, co
 nlohmann::json mappingReport(const MappingResult& result, const Dataset& dataset, const MappingConfig& config);
 
 struct MappingOutputOptions {
-  // OUT/voxels.csv holds every observed voxel as text (~36 B each): GBs for fine maps of large scenes.
-  // When false it is not written, and a voxels.csv left in OUT by an earlier run is removed so that
-  // the directory never mixes two runs.
-  bool voxels_csv = true;
+  // OUT/voxels.csv holds every observed voxel as text (~36 B each): 720 MB for the lakebed, 11.8 GB
+  // for the 0.1 m bridge, so it is opt-in (`sonarmap map --voxels-csv`). When false it is not written,
+  // and a voxels.csv left in OUT by an earlier run is removed so that the directory never mixes two runs.
+  bool voxels_csv = false;
 };
 
-// Writes OUT/map.vdb, OUT/occupied.ply, OUT/voxels.csv (unless options say not to) and OUT/run.json
+// Writes OUT/map.vdb, OUT/occupied.ply, OUT/voxels.csv (when options ask for it) and OUT/run.json
 // (directory created if needed), each atomically.
 void writeMappingOutputs(const MappingResult& result, const Dataset& dataset, const MappingConfig& config,
                          const std::string& out_dir, const MappingOutputOptions& options = {});

@@ -1,0 +1,304 @@
+#include "report_data.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <set>
+#include <yaml-cpp/yaml.h>
+
+#include "map_slices.h"
+#include "png_encode.h"
+#include "sonarmap/image/preprocess.h"
+#include "sonarmap/io/colormap.h"
+#include "sonarmap/io/config.h"
+#include "sonarmap/io/dataset.h"
+#include "sonarmap/io/map_file.h"
+#include "sonarmap/io/png_image.h"
+#include "sonarmap/model/probability_tensor.h"
+#include "sonarmap/sim/scene_yaml.h"
+#include "voxel_cells.h"
+
+namespace sonarmap::report {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+json readJsonFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw std::runtime_error(path + ": not valid JSON: " + e.what());
+  }
+}
+
+json pngEntry(const std::string& label, int rows, int cols, const std::vector<std::uint8_t>& rgb) {
+  return {{"label", label}, {"png_b64", base64(encodeRgbPng(rows, cols, rgb))}};
+}
+
+// Per-frame stage times: every numeric "<stage>_s" field of run.json's frame records, in order.
+json stageSeries(const json& frames) {
+  std::vector<std::string> names;
+  for (const auto& f : frames)
+    for (const auto& [k, v] : f.items())
+      if (v.is_number() && k.size() > 2 && k.compare(k.size() - 2, 2, "_s") == 0 &&
+          std::find(names.begin(), names.end(), k) == names.end())
+        names.push_back(k);
+  json stages = json::array();
+  for (const auto& n : names) {
+    json values = json::array();
+    for (const auto& f : frames) values.push_back(f.value(n, 0.0));
+    stages.push_back({{"name", n.substr(0, n.size() - 2)}, {"values", values}});
+  }
+  return stages;
+}
+
+json summary(const json& run) {
+  json s;
+  s["frames"] = run.contains("frames") ? run["frames"].size() : 0;
+  s["dataset"] = run.value("/dataset/directory"_json_pointer, std::string());
+  s["per_frame_mean_s"] = run.value("/timing/per_frame_mean_s"_json_pointer, 0.0);
+  s["map"] = run.value("map", json::object());
+  s["parameters"] = run.value("parameters", json::object());
+  s["stages"] = run.contains("frames") ? stageSeries(run["frames"]) : json::array();
+  return s;
+}
+
+// The first value stored under `key` anywhere in the document (depth-first), or null.
+const json* findKey(const json& j, const std::string& key) {
+  if (j.is_object()) {
+    if (auto it = j.find(key); it != j.end()) return &*it;
+    for (const auto& [k, v] : j.items())
+      if (const json* r = findKey(v, key)) return r;
+  } else if (j.is_array()) {
+    for (const auto& v : j)
+      if (const json* r = findKey(v, key)) return r;
+  }
+  return nullptr;
+}
+
+json quality(const json& evaluation) {
+  static const std::vector<std::pair<std::string, std::string>> kHeadline = {
+      {"surface precision", "surface_precision"}, {"phantom rate", "phantom_rate"},
+      {"buried fraction", "buried_fraction"},     {"recall (line of sight)", "line_of_sight_recall"},
+      {"recall", "recall"},                       {"F1", "f1"},
+      {"occupied voxels", "occupied"},            {"frames", "frames"}};
+  json q;
+  q["evaluation"] = evaluation;
+  json headline = json::array();
+  for (const auto& [label, key] : kHeadline)
+    if (const json* v = findKey(evaluation, key); v && (v->is_number() || v->is_null()))
+      headline.push_back({{"label", label}, {"value", *v}});
+  q["headline"] = headline;
+  json curve = json::array();
+  for (const char* key : {"precision_recall", "precision_recall_curve", "pr_curve"})
+    if (const json* c = findKey(evaluation, key); c && c->is_array()) {
+      for (const auto& p : *c)
+        if (p.is_object() && p.contains("precision") && p.contains("recall") && p["precision"].is_number() &&
+            p["recall"].is_number())
+          curve.push_back({{"precision", p["precision"]}, {"recall", p["recall"]}});
+      break;
+    }
+  q["precision_recall"] = curve;
+  json objects = json::array();
+  if (const json* o = findKey(evaluation, "objects"); o && o->is_array())
+    for (const auto& obj : *o)
+      if (obj.is_object() && obj.contains("name"))
+        objects.push_back({{"name", obj["name"]}, {"found", obj.value("found", false)},
+                           {"error_m", obj.contains("error_m") ? obj["error_m"] : json(nullptr)}});
+  q["objects"] = objects;
+  return q;
+}
+
+json voxelsJson(const map::OccupancyMap& map, std::size_t max_cells) {
+  const VoxelCells cells = occupiedCells(map, max_cells);
+  json classes = json::array();
+  for (const auto& c : probabilityClasses()) classes.push_back({{"name", c.name}, {"colour", c.colour}});
+  return {{"voxel_size_m", cells.voxel_size_m}, {"cell_size_m", cells.cell_size_m},
+          {"coarsening", cells.coarsening},     {"total_occupied", cells.total_occupied},
+          {"shown", cells.size()},              {"classes", classes},
+          {"positions_b64", base64(cells.centres.data(), cells.centres.size() * sizeof(float))},
+          {"classes_b64", base64(cells.classes)}};
+}
+
+json slicesJson(const map::OccupancyMap& map, const std::vector<double>& heights, const std::string& run_dir) {
+  json slices = json::array();
+  for (double z : heights) {
+    const SliceImage s = horizontalSlice(map, z);
+    if (s.rows == 0) continue;
+    char label[160];
+    std::snprintf(label, sizeof label, "occupancy at z = %.2f m (x %.1f…%.1f m, y %.1f…%.1f m, %.2f m pixels)", z,
+                  s.x_min, s.x_min + s.cols * s.pixel_m, s.y_min, s.y_min + s.rows * s.pixel_m, s.pixel_m);
+    slices.push_back(pngEntry(label, s.rows, s.cols, s.rgb));
+  }
+  const std::string esdf_png = run_dir + "/esdf_slice.png";
+  if (fs::exists(esdf_png)) {
+    std::ifstream in(esdf_png, std::ios::binary);
+    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    slices.push_back({{"label", "ESDF slice (esdf_slice.png)"}, {"png_b64", base64(bytes)}});
+  }
+  return slices;
+}
+
+json trackJson(const io::Dataset& dataset) {
+  json track = json::array();
+  const auto& samples = dataset.poses.samples();
+  const std::size_t step = std::max<std::size_t>(1, samples.size() / 2000);
+  for (std::size_t i = 0; i < samples.size(); i += step) {
+    const Vec3 p = samples[i].pose.position();
+    track.push_back({p.x(), p.y(), p.z()});
+  }
+  return track;
+}
+
+json pathJson(const std::string& run_dir) {
+  const std::string path = run_dir + "/path.json";
+  if (!fs::exists(path)) return json::array();
+  const json j = readJsonFile(path);
+  json out = json::array();
+  for (const char* key : {"waypoints", "path"})
+    if (const json* w = findKey(j, key); w && w->is_array()) {
+      for (const auto& p : *w) {
+        if (p.is_array() && p.size() >= 3) out.push_back({p[0], p[1], p[2]});
+        else if (p.is_object() && p.contains("x")) out.push_back({p["x"], p["y"], p["z"]});
+      }
+      break;
+    }
+  return out;
+}
+
+// Ground-truth objects (not the floor) as wireframes: the unique edges of their triangulation.
+json objectsJson(const std::string& dataset_dir) {
+  const std::string scene_file = dataset_dir + "/ground_truth/scene.yaml";
+  json objects = json::array();
+  if (!fs::exists(scene_file)) return objects;
+  const sim::Scene scene = sim::loadScene(scene_file);
+  constexpr std::size_t kMaxSegments = 200000;
+  std::size_t segments = 0;
+  for (const auto& object : scene.items()) {
+    std::vector<float> xyz;
+    for (const auto& part : object.parts) {
+      const sim::TriangleMesh mesh = part.type == sim::Primitive::Type::kMesh ? part.mesh : part.triangulate();
+      std::set<std::pair<std::uint32_t, std::uint32_t>> edges;
+      for (const auto& t : mesh.triangles)
+        for (int e = 0; e < 3; ++e) edges.insert(std::minmax(t[static_cast<std::size_t>(e)], t[static_cast<std::size_t>((e + 1) % 3)]));
+      for (const auto& [a, b] : edges) {
+        if (segments++ >= kMaxSegments) break;
+        for (const Vec3* v : {&mesh.vertices[a], &mesh.vertices[b]})
+          for (int k = 0; k < 3; ++k) xyz.push_back(static_cast<float>((*v)[k]));
+      }
+    }
+    objects.push_back({{"name", object.name}, {"segments_b64", base64(xyz.data(), xyz.size() * sizeof(float))}});
+  }
+  return objects;
+}
+
+// A polar image for display: rows = range bins with the nearest at the bottom; grey scaled to the
+// image's 99.5th percentile so speckle does not wash out the picture.
+std::vector<std::uint8_t> polarGrey(const PolarImage& image, bool binary) {
+  std::vector<float> sorted(image.data().begin(), image.data().end());
+  float scale = 1.0f;
+  if (!binary && !sorted.empty()) {
+    const auto k = static_cast<std::ptrdiff_t>(0.995 * static_cast<double>(sorted.size() - 1));
+    std::nth_element(sorted.begin(), sorted.begin() + k, sorted.end());
+    scale = std::max(sorted[static_cast<std::size_t>(k)], 1e-6f);
+  }
+  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(image.rows()) * static_cast<std::size_t>(image.cols()) * 3);
+  for (int i = 0; i < image.rows(); ++i)
+    for (int j = 0; j < image.cols(); ++j) {
+      const float v = image.at(i, j);
+      const auto g = static_cast<std::uint8_t>(binary ? (v > 0 ? 255 : 0) : std::lround(255.0f * std::min(1.0f, v / scale)));
+      const std::size_t px = (static_cast<std::size_t>(image.rows() - 1 - i) * static_cast<std::size_t>(image.cols()) + static_cast<std::size_t>(j)) * 3;
+      std::fill_n(rgb.begin() + static_cast<std::ptrdiff_t>(px), 3, g);
+    }
+  return rgb;
+}
+
+json tensorJson(const model::ProbabilityTensor& t, const std::string& frame_label) {
+  json out = json::array();
+  float limit = 0.0f;
+  for (float v : t.data()) limit = std::max(limit, std::abs(v));
+  const int shown = std::min(t.levels(), 4);
+  for (int s = 0; s < shown; ++s) {
+    const int l = shown == 1 ? 0 : s * (t.levels() - 1) / (shown - 1);
+    std::vector<std::uint8_t> rgb(static_cast<std::size_t>(t.rangeBins()) * static_cast<std::size_t>(t.beams()) * 3);
+    for (int i = 0; i < t.rangeBins(); ++i)
+      for (int j = 0; j < t.beams(); ++j) {
+        const auto c = io::divergingColour(t.at(l, i, j), limit);
+        std::copy(c.begin(), c.end(), rgb.begin() + static_cast<std::ptrdiff_t>((static_cast<std::size_t>(t.rangeBins() - 1 - i) * static_cast<std::size_t>(t.beams()) + static_cast<std::size_t>(j)) * 3));
+      }
+    char label[160];
+    std::snprintf(label, sizeof label, "%s: elevation level %d of %d (%.1f°)", frame_label.c_str(), l + 1, t.levels(),
+                  t.levelElevations()[static_cast<std::size_t>(l)] * 180.0 / M_PI);
+    out.push_back(pngEntry(label, t.rangeBins(), t.beams(), rgb));
+  }
+  return out;
+}
+
+void addFrames(json& data, const io::Dataset& dataset, const io::MappingConfig& config, int count) {
+  json frames = json::array();
+  json tensor = json::array();
+  const std::size_t n = dataset.frames.size();
+  std::set<std::size_t> picks;
+  for (int k = 0; k < count && n; ++k)
+    picks.insert(count == 1 ? n / 2 : static_cast<std::size_t>(k) * (n - 1) / static_cast<std::size_t>(count - 1));
+  for (std::size_t idx : picks) {
+    const io::FrameEntry& f = dataset.frames[idx];
+    const io::GreyPng png = io::readGreyPng(dataset.imagePath(f));
+    const auto& cfg = config.integratorFor(f.sensor);
+    const PolarImage detected = preprocessImage(png.image, cfg.preprocess);
+    char label[200];
+    std::snprintf(label, sizeof label, "%s t = %.2f s", f.sensor.c_str(), f.time);
+    frames.push_back(pngEntry(std::string(label) + ": raw", png.image.rows(), png.image.cols(), polarGrey(png.image, false)));
+    frames.push_back(pngEntry(std::string(label) + ": detected returns", detected.rows(), detected.cols(), polarGrey(detected, true)));
+    if (tensor.empty() && idx == *std::next(picks.begin(), static_cast<std::ptrdiff_t>(picks.size() / 2))) {
+      const SonarDescription sonar = dataset.sensor(f.sensor).downsampled(cfg.preprocess.downsample);
+      tensor = tensorJson(model::buildProbabilityTensor(sonar, detected, cfg.model), label);
+    }
+  }
+  data["frames"] = frames;
+  data["tensor"] = tensor;
+}
+
+}  // namespace
+
+json gatherReportData(const ReportOptions& o) {
+  const std::string map_file = o.run_dir + "/map.vdb", run_file = o.run_dir + "/run.json";
+  if (!fs::exists(map_file)) throw std::runtime_error(map_file + ": missing (is " + o.run_dir + " the output folder of `sonarmap map`?)");
+  if (!fs::exists(run_file)) throw std::runtime_error(run_file + ": missing (is " + o.run_dir + " the output folder of `sonarmap map`?)");
+  const json run = readJsonFile(run_file);
+  const map::OccupancyMap map = io::loadMap(map_file);
+  json d;
+  d["title"] = o.title.empty() ? "sonarmap report: " + fs::path(o.run_dir).filename().string() : o.title;
+  d["summary"] = summary(run);
+  const std::string eval_file = o.run_dir + "/evaluation.json";
+  d["quality"] = fs::exists(eval_file) ? quality(readJsonFile(eval_file)) : json(nullptr);
+  d["voxels"] = voxelsJson(map, o.max_cells);
+  d["slices"] = slicesJson(map, o.slice_z.empty() ? defaultSliceHeights(map) : o.slice_z, o.run_dir);
+  d["path"] = pathJson(o.run_dir);
+  d["world_frame"] = "ENU";
+  std::string dataset_dir = o.dataset_dir;
+  if (dataset_dir.empty()) {
+    const std::string recorded = d["summary"]["dataset"].get<std::string>();
+    if (!recorded.empty() && fs::exists(recorded + "/dataset.yaml")) dataset_dir = recorded;
+  }
+  d["track"] = json::array();
+  d["objects"] = json::array();
+  d["frames"] = json::array();
+  d["tensor"] = json::array();
+  if (!dataset_dir.empty()) {
+    const io::Dataset dataset = io::readDataset(dataset_dir);
+    d["world_frame"] = dataset.world_frame == WorldFrame::kNED ? "NED" : "ENU";
+    d["track"] = trackJson(dataset);
+    d["objects"] = objectsJson(dataset_dir);
+    const io::MappingConfig config = io::parseMappingConfig(YAML::Load(d["summary"]["parameters"].dump()), run_file + " parameters");
+    addFrames(d, dataset, config, o.sample_frames);
+  }
+  return d;
+}
+
+}  // namespace sonarmap::report

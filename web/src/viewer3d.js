@@ -1,0 +1,106 @@
+// The report's interactive 3-D view: occupied voxels as one instanced box mesh coloured by source
+// B's probability classes, the vehicle track, the planned path and the ground-truth objects as
+// wireframes. The C++ side has already reduced the voxels to the budget the page states.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+
+export function decodeFloat32(b64) {
+  const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+  return new Float32Array(bytes.buffer, 0, bytes.byteLength / 4);
+}
+export function decodeUint8(b64) {
+  return Uint8Array.from(atob(b64), (c) => c.charCodeAt(0));
+}
+
+function polyline(points, colour, group) {
+  if (!points || points.length < 2) return;
+  const geometry = new THREE.BufferGeometry().setFromPoints(points.map((p) => new THREE.Vector3(p[0], p[1], p[2])));
+  group.add(new THREE.Line(geometry, new THREE.LineBasicMaterial({ color: colour })));
+}
+
+export function createViewer(container, data) {
+  const width = container.clientWidth || 900;
+  const height = 560;
+  const renderer = new THREE.WebGLRenderer({ antialias: false, preserveDrawingBuffer: true });
+  renderer.setPixelRatio(1);
+  renderer.setSize(width, height);
+  container.appendChild(renderer.domElement);
+
+  const scene = new THREE.Scene();
+  scene.background = new THREE.Color(0x0b1e2d);
+  const up = data.world_frame === 'NED' ? new THREE.Vector3(0, 0, -1) : new THREE.Vector3(0, 0, 1);
+  const camera = new THREE.PerspectiveCamera(50, width / height, 0.05, 5000);
+  camera.up.copy(up);
+  scene.add(new THREE.AmbientLight(0xffffff, 0.45));
+  const sun = new THREE.DirectionalLight(0xffffff, 0.9);
+  sun.position.copy(up.clone().multiplyScalar(2).add(new THREE.Vector3(1, 0.6, 0)));
+  scene.add(sun);
+
+  const content = new THREE.Group();
+  scene.add(content);
+  const v = data.voxels;
+  const bounds = new THREE.Box3();
+  if (v && v.shown > 0) {
+    const centres = decodeFloat32(v.positions_b64);
+    const classes = decodeUint8(v.classes_b64);
+    const s = v.cell_size_m;
+    const mesh = new THREE.InstancedMesh(new THREE.BoxGeometry(s, s, s), new THREE.MeshLambertMaterial(), v.shown);
+    const m = new THREE.Matrix4();
+    const colours = v.classes.map((c) => new THREE.Color(c.colour));
+    for (let i = 0; i < v.shown; ++i) {
+      m.makeTranslation(centres[3 * i], centres[3 * i + 1], centres[3 * i + 2]);
+      mesh.setMatrixAt(i, m);
+      mesh.setColorAt(i, colours[classes[i]]);
+      bounds.expandByPoint(new THREE.Vector3(centres[3 * i], centres[3 * i + 1], centres[3 * i + 2]));
+    }
+    mesh.instanceMatrix.needsUpdate = true;
+    mesh.instanceColor.needsUpdate = true;
+    content.add(mesh);
+  }
+  polyline(data.track, 0x40c0ff, content);
+  polyline(data.path, 0x30ff60, content);
+  for (const o of data.objects || []) {
+    const seg = decodeFloat32(o.segments_b64);
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(seg, 3));
+    content.add(new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: 0xffffff, transparent: true, opacity: 0.6 })));
+  }
+  for (const p of data.track || []) bounds.expandByPoint(new THREE.Vector3(p[0], p[1], p[2]));
+  if (bounds.isEmpty()) bounds.set(new THREE.Vector3(-1, -1, -1), new THREE.Vector3(1, 1, 1));
+
+  const centre = bounds.getCenter(new THREE.Vector3());
+  const radius = Math.max(1, bounds.getSize(new THREE.Vector3()).length() / 2);
+  // Depth cue: far voxels fade towards the water colour, so overlapping structures read apart.
+  scene.fog = new THREE.Fog(0x0b1e2d, radius * 0.8, radius * 4.5);
+  const controls = new OrbitControls(camera, renderer.domElement);
+  controls.target.copy(centre);
+  const side = new THREE.Vector3(1, -1, 0).normalize();
+  camera.position.copy(centre).add(side.multiplyScalar(radius * 1.6)).add(up.clone().multiplyScalar(radius * 0.9));
+  controls.update();
+
+  // Renders on demand (when the camera moves), not in a loop: an idle report costs nothing, which
+  // matters with software WebGL. The browser test orbits the camera and reads the frame count.
+  const stats = { frames: 0 };
+  let pending = false;
+  function requestRender() {
+    if (pending) return;
+    pending = true;
+    requestAnimationFrame(() => {
+      pending = false;
+      renderer.render(scene, camera);
+      stats.frames += 1;
+    });
+  }
+  controls.addEventListener('change', requestRender);
+  requestRender();
+
+  // Orbits the camera about the target by `radians` (used by the browser test; a user drags).
+  function orbit(radians) {
+    const offset = camera.position.clone().sub(controls.target);
+    offset.applyAxisAngle(up, radians);
+    camera.position.copy(controls.target).add(offset);
+    camera.lookAt(controls.target);
+    requestRender();
+  }
+  return { renderer, camera, controls, stats, orbit };
+}
