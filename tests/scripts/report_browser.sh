@@ -6,6 +6,11 @@
 # $1 = sonarmap binary, $2 = source dir, $3 = build dir.
 set -euo pipefail
 SONARMAP="$1"; SRC="$2"; BUILD="$3"
+# The browser part exercises Node and Chromium, not our code: one run, in the optimized build
+# (script.report_cli covers the report's C++ under the sanitizers).
+if grep -q "^SONARMAP_SANITIZE:BOOL=ON" "$BUILD/CMakeCache.txt" 2>/dev/null; then
+  echo "SKIP: sanitizer build (the browser test runs in the optimized build)"; exit 77
+fi
 CHROMIUM="${CHROMIUM:-/usr/bin/chromium}"
 [ -x "$CHROMIUM" ] || { echo "SKIP: $CHROMIUM not installed (scripts/setup.sh installs it)"; exit 77; }
 [ -d "$SRC/web/node_modules/playwright-core" ] || { echo "SKIP: web/node_modules missing (scripts/setup.sh runs npm ci)"; exit 77; }
