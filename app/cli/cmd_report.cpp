@@ -24,6 +24,8 @@ const bool registered = registerCommand(
                      "Most voxel cells drawn in the 3-D view; above it voxels are merged 2×, 4×, … (the page states the factor)")
           ->check(CLI::Range(std::size_t{1}, std::size_t{20000000}));
       sub.add_option("--slice-z", o->slice_z, "Heights (m) of the horizontal slices (default: quartiles of the occupied voxels)");
+      sub.add_option("--learned-model", o->learned_model, "A `sonarmap calibrate` model: sample frames also show their Bayesian image")
+          ->check(CLI::ExistingFile);
       sub.add_option("--sample-frames", o->sample_frames, "Sonar frames shown raw and detected")->check(CLI::Range(0, 50));
       return [o] {
         const std::string path = report::writeReport(*o);

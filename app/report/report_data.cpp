@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <set>
 #include <yaml-cpp/yaml.h>
 
@@ -14,6 +15,7 @@
 #include "sonarmap/io/colormap.h"
 #include "sonarmap/io/config.h"
 #include "sonarmap/io/dataset.h"
+#include "sonarmap/io/learned_model_file.h"
 #include "sonarmap/io/map_file.h"
 #include "sonarmap/io/png_image.h"
 #include "sonarmap/model/probability_tensor.h"
@@ -239,7 +241,24 @@ json tensorJson(const model::ProbabilityTensor& t, const std::string& frame_labe
   return out;
 }
 
-void addFrames(json& data, const io::Dataset& dataset, const io::MappingConfig& config, int count) {
+// The Bayesian image P(I|det) / (P(I|det) + P(I|noise)) of a frame, 0…1 shown as black…white.
+std::vector<std::uint8_t> bayesGrey(const PolarImage& bayes) {
+  PolarImage scaled = bayes;
+  for (float& v : scaled.data()) v = std::clamp(v, 0.0f, 1.0f);
+  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(bayes.rows()) * static_cast<std::size_t>(bayes.cols()) * 3);
+  for (int i = 0; i < bayes.rows(); ++i)
+    for (int j = 0; j < bayes.cols(); ++j) {
+      const auto g = static_cast<std::uint8_t>(std::lround(255.0f * scaled.at(i, j)));
+      const std::size_t px = (static_cast<std::size_t>(bayes.rows() - 1 - i) * static_cast<std::size_t>(bayes.cols()) + static_cast<std::size_t>(j)) * 3;
+      std::fill_n(rgb.begin() + static_cast<std::ptrdiff_t>(px), 3, g);
+    }
+  return rgb;
+}
+
+void addFrames(json& data, const io::Dataset& dataset, const io::MappingConfig& config, int count,
+               const std::string& learned_model_path) {
+  std::optional<io::LearnedModelFile> learned;
+  if (!learned_model_path.empty()) learned = io::readLearnedModel(learned_model_path);
   json frames = json::array();
   json tensor = json::array();
   const std::size_t n = dataset.frames.size();
@@ -255,6 +274,15 @@ void addFrames(json& data, const io::Dataset& dataset, const io::MappingConfig& 
     std::snprintf(label, sizeof label, "%s t = %.2f s", f.sensor.c_str(), f.time);
     frames.push_back(pngEntry(std::string(label) + ": raw", png.image.rows(), png.image.cols(), polarGrey(png.image, false)));
     frames.push_back(pngEntry(std::string(label) + ": detected returns", detected.rows(), detected.cols(), polarGrey(detected, true)));
+    if (learned) {
+      const auto& g = learned->model.grid();
+      if (png.image.rows() != g.image_rows || png.image.cols() != g.image_cols)
+        throw std::runtime_error(learned_model_path + ": model is for " + std::to_string(g.image_cols) + " × " +
+                                 std::to_string(g.image_rows) + " images but " + dataset.imagePath(f) + " is " +
+                                 std::to_string(png.image.cols()) + " × " + std::to_string(png.image.rows()));
+      const PolarImage bayes = learned->model.bayesianImage(png.image);
+      frames.push_back(pngEntry(std::string(label) + ": Bayesian image", bayes.rows(), bayes.cols(), bayesGrey(bayes)));
+    }
     if (tensor.empty() && idx == *std::next(picks.begin(), static_cast<std::ptrdiff_t>(picks.size() / 2))) {
       const SonarDescription sonar = dataset.sensor(f.sensor).downsampled(cfg.preprocess.downsample);
       tensor = tensorJson(model::buildProbabilityTensor(sonar, detected, cfg.model), label);
@@ -296,7 +324,7 @@ json gatherReportData(const ReportOptions& o) {
     d["track"] = trackJson(dataset);
     d["objects"] = objectsJson(dataset_dir);
     const io::MappingConfig config = io::parseMappingConfig(YAML::Load(d["summary"]["parameters"].dump()), run_file + " parameters");
-    addFrames(d, dataset, config, o.sample_frames);
+    addFrames(d, dataset, config, o.sample_frames, o.learned_model);
   }
   return d;
 }

@@ -16,6 +16,7 @@ struct ReportOptions {
   std::size_t max_cells = 50000;  // voxel cells drawn in the 3-D view (see voxel_cells.h, docs/report.md)
   std::vector<double> slice_z;  // empty: the quartiles of the occupied voxels' heights
   int sample_frames = 3;        // raw / detected frames shown
+  std::string learned_model;    // a `sonarmap calibrate` model: adds each sample frame's Bayesian image [B 3-7]
 };
 
 // The JSON document embedded in the page. Throws std::runtime_error naming the file that is missing

@@ -4,7 +4,7 @@
 # clear error with a non-zero exit and no report left behind.
 # $1 = sonarmap binary, $2 = source dir, $3 = build dir.
 set -euo pipefail
-SONARMAP="$1"
+SONARMAP="$1"; SRC="$2"
 WORK="$(mktemp -d)"
 trap 'kill "${VIEW_PID:-}" 2>/dev/null || true; rm -rf "$WORK"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
@@ -32,6 +32,21 @@ assert not re.search(r'<script[^>]+src=', html), "external script"
 assert not re.search(r'<link[^>]+href=', html), "external stylesheet"
 assert "http://" not in html.split('<script id="sonarmap-data"')[0]
 PY
+
+# --learned-model adds each sample frame's Bayesian image (a model calibrated on the run's own images:
+# only its size matters here); a model for another image size is refused, naming both.
+mkdir -p "$WORK/imgs" && cp "$WORK"/ds/images/*/*.png "$WORK/imgs/"
+"$SONARMAP" calibrate --noise "$WORK/imgs" --objects "$WORK/imgs" --cell 8,8 -o "$WORK/model.json" >/dev/null
+"$SONARMAP" report "$WORK/m" --dataset "$WORK/ds" --learned-model "$WORK/model.json" -o "$WORK/r_learned.html" >/dev/null \
+  || fail "report --learned-model failed"
+[ "$(grep -o ': Bayesian image' "$WORK/r_learned.html" | wc -l)" -ge 2 ] || fail "no Bayesian images in the report"
+"$SONARMAP" calibrate --noise "$SRC/tests/data/didson_hull/background" --objects "$SRC/tests/data/didson_hull/background" \
+  -o "$WORK/didson_model.json" >/dev/null
+if "$SONARMAP" report "$WORK/m" --dataset "$WORK/ds" --learned-model "$WORK/didson_model.json" -o "$WORK/r_bad.html" 2>"$WORK/err.txt"; then
+  fail "a model for another image size was accepted"
+fi
+grep -q "didson_model.json: model is for" "$WORK/err.txt" || fail "unclear error: $(cat "$WORK/err.txt")"
+[ ! -e "$WORK/r_bad.html" ] || fail "a report was left behind after an error"
 
 # view: serves the report on loopback, answers a fixed number of requests, then exits 0.
 "$SONARMAP" view "$WORK/m" --port 0 --max-requests 2 >"$WORK/view.txt" &
