@@ -39,9 +39,10 @@ sonarmap_component(io MODULES io
                    PUBLIC_DEPS sonarmap::core yaml-cpp nlohmann_json::nlohmann_json
                    PRIVATE_DEPS PNG::PNG octomap OpenVDB::openvdb ${GeographicLib_LIBRARIES})
 # The simulator (ray casting through Embree, meshes through assimp) and the metrics harness.
-sonarmap_component(sim MODULES sim eval
+# perf: the benchmark suite of `sonarmap bench` and bench/ (OctoMap is its baseline).
+sonarmap_component(sim MODULES sim eval perf
                    PUBLIC_DEPS sonarmap::io
-                   PRIVATE_DEPS embree assimp::assimp)
+                   PRIVATE_DEPS embree assimp::assimp octomap)
 
 # sonarmap::sonarmap is everything.
 add_library(sonarmap INTERFACE)

@@ -1,0 +1,108 @@
+// sonarmap bench: the fixed benchmark suite (docs/performance.md) — time per frame by stage, voxel
+// updates per second, bytes per voxel, OctoMap and the streaming lower bound in the same run, and the
+// map against the reference integrator. Text table on stdout, or JSON with --json.
+#include <tbb/global_control.h>
+
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+
+#include "command.h"
+#include "sonarmap/perf/bench_cases.h"
+#include "sonarmap/perf/bench_suite.h"
+#include "sonarmap/perf/survey.h"
+#include "sonarmap/io/atomic_file.h"
+
+namespace sonarmap::cli {
+namespace {
+
+struct BenchCommand {
+  perf::BenchOptions options;
+  bool json = false;
+  bool no_octomap = false;
+  bool no_quality = false;
+  bool list = false;
+  int survey = 0;  // > 0: the survey run instead of the suite
+  std::string survey_csv;
+  double survey_step = perf::SurveyOptions{}.step_m;
+};
+
+int runSurvey(const BenchCommand& c) {
+  perf::SurveyOptions s;
+  s.frames = c.survey;
+  if (c.options.cases.size() > 1) throw std::invalid_argument("bench --survey: one --case at most");
+  if (!c.options.cases.empty()) s.case_name = c.options.cases.front();
+  if (c.options.poolings.size() > 1) throw std::invalid_argument("bench --survey: one --pooling at most");
+  if (!c.options.poolings.empty()) s.pooling = c.options.poolings.front();
+  s.step_m = c.survey_step;
+  const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(c.options.threads.front()));
+  const auto frames = perf::runSurvey(s, [](int done, int total) {
+    if (done % 500 == 0 || done == total) std::cerr << "bench: survey " << done << "/" << total << "\n";
+  });
+  if (!c.survey_csv.empty())
+    io::writeFileAtomically(c.survey_csv, [&](std::ostream& o) { o << perf::surveyCsv(frames); });
+  // Medians over windows of frames, at map sizes growing by decades.
+  std::cout << "survey " << s.case_name << ", " << s.frames << " frames, " << s.step_m << " m per frame\n"
+            << "frames          median ms (wall)  median ms (cpu)  blocks at end\n";
+  for (int lo = 1; lo <= s.frames; lo *= 10) {
+    const int hi = std::min(s.frames, lo * 10 - 1);
+    std::vector<double> wall, cpu;
+    for (int i = lo; i <= hi; ++i) {
+      wall.push_back(frames[static_cast<size_t>(i - 1)].total_s * 1e3);
+      cpu.push_back(frames[static_cast<size_t>(i - 1)].cpu_s * 1e3);
+    }
+    std::cout << std::setw(6) << lo << "-" << std::setw(6) << hi << std::setw(18) << perf::median(wall) << std::setw(17)
+              << perf::median(cpu) << std::setw(15) << frames[static_cast<size_t>(hi - 1)].blocks << "\n";
+  }
+  return 0;
+}
+
+int run(BenchCommand& c) {
+  if (c.list) {
+    for (const perf::BenchCase& b : perf::benchCases()) std::cout << b.name << "  " << b.description << "\n";
+    return 0;
+  }
+  if (c.survey > 0) return runSurvey(c);
+  c.options.octomap = !c.no_octomap;
+  c.options.quality = !c.no_quality;
+  const auto results = perf::runBenchSuite(c.options, [](const std::string& m) { std::cerr << "bench: " << m << "\n"; });
+  if (c.json)
+    std::cout << perf::benchReportJson(results, c.options).dump(2) << "\n";
+  else
+    std::cout << perf::benchReportTable(results);
+  return 0;
+}
+
+std::string caseList() {
+  std::string s;
+  for (const std::string& n : perf::benchCaseNames()) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+const bool registered = registerCommand(
+    "bench", "Benchmark suite: time per frame by stage at full resolution and default pooling, against OctoMap and the streaming lower bound",
+    [](CLI::App& sub) -> std::function<int()> {
+      auto c = std::make_shared<BenchCommand>();
+      sub.add_option("--case", c->options.cases, "Configurations to run, comma separated (default: all of " + caseList() + ")")
+          ->delimiter(',');
+      sub.add_option("--pooling", c->options.poolings, "Pooling factors, comma separated (default: 1 and the integrator's default)")
+          ->delimiter(',');
+      sub.add_option("--threads", c->options.threads, "TBB thread limits, comma separated (default 1; pin with taskset for one core)")
+          ->delimiter(',');
+      sub.add_option("--repetitions", c->options.repetitions, "Timed frames per measurement; medians are reported (default 7)");
+      sub.add_option("--octomap-repetitions", c->options.octomap_repetitions, "Timed OctoMap frames (default 3)");
+      sub.add_flag("--no-octomap", c->no_octomap, "Skip the OctoMap baseline");
+      sub.add_flag("--no-quality", c->no_quality, "Skip the comparison with the reference integrator (slow for large fields of view)");
+      sub.add_flag("--json", c->json, "Print the results as JSON instead of a table");
+      sub.add_flag("--list", c->list, "List the configurations and exit");
+      sub.add_option("--survey", c->survey,
+                     "Instead of the suite: integrate the case's frame (default oculus_hf) along a lawn-mower survey of N frames "
+                     "(the map grows every frame) and print the time per frame by decade of frames");
+      sub.add_option("--survey-csv", c->survey_csv, "With --survey: every frame's time and map size as CSV (plot: scripts/plot_survey.py)");
+      sub.add_option("--survey-step", c->survey_step, "With --survey: metres advanced per frame (default 0.05)");
+      return [c] { return run(*c); };
+    });
+
+}  // namespace
+}  // namespace sonarmap::cli

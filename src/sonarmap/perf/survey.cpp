@@ -1,0 +1,61 @@
+#include "sonarmap/perf/survey.h"
+
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include "sonarmap/perf/frame_runners.h"
+
+namespace sonarmap::perf {
+
+void SurveyOptions::validate() const {
+  findBenchCase(case_name);
+  if (frames < 1) throw std::invalid_argument("bench --survey: frames must be >= 1");
+  if (pooling < 0) throw std::invalid_argument("bench --pooling: must be >= 1");
+  if (!(step_m > 0) || !(lane_length_m >= step_m) || !(lane_spacing_m > 0))
+    throw std::invalid_argument("survey: step, lane length and lane spacing must be positive (lane length >= step)");
+}
+
+std::vector<SurveyFrame> runSurvey(const SurveyOptions& options, const std::function<void(int, int)>& progress) {
+  options.validate();
+  BenchFrame frame = renderBenchFrame(findBenchCase(options.case_name));
+  const Pose start = frame.bench.vehicle;
+  integrate::TensorIntegratorConfig config;
+  if (options.pooling > 0) config.preprocess.downsample = options.pooling;
+  const integrate::TensorIntegrator integrator(config);
+  map::OccupancyMap map(benchMapConfig(frame.bench));
+  const int per_lane = std::max(1, static_cast<int>(options.lane_length_m / options.step_m));
+  std::vector<SurveyFrame> out;
+  out.reserve(static_cast<size_t>(options.frames));
+  for (int i = 0; i < options.frames; ++i) {
+    const int lane = i / per_lane, along = i % per_lane;
+    const bool back = lane % 2 == 1;
+    const double x = back ? options.lane_length_m - along * options.step_m : along * options.step_m;
+    const Pose vehicle(start.position() + Vec3(x, lane * options.lane_spacing_m, 0.0),
+                       Quat(Eigen::AngleAxisd(back ? std::numbers::pi : 0.0, Vec3::UnitZ())) * start.rotation());
+    SurveyFrame f;
+    f.frame = i + 1;
+    const double cpu0 = processCpuSeconds();
+    const auto t0 = std::chrono::steady_clock::now();
+    for (size_t s = 0; s < frame.images.size(); ++s)
+      f.voxel_updates += integrator.integrate(map, frame.bench.sonars[s], vehicle * frame.bench.sonars[s].mounting, frame.images[s]).voxels_updated;
+    f.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    f.cpu_s = processCpuSeconds() - cpu0;
+    f.blocks = map.layer().blockCount();
+    out.push_back(f);
+    if (progress) progress(i + 1, options.frames);
+  }
+  return out;
+}
+
+std::string surveyCsv(const std::vector<SurveyFrame>& frames) {
+  std::ostringstream o;
+  o << "frame,total_ms,cpu_ms,blocks,voxel_updates\n";
+  for (const SurveyFrame& f : frames)
+    o << f.frame << "," << f.total_s * 1e3 << "," << f.cpu_s * 1e3 << "," << f.blocks << "," << f.voxel_updates << "\n";
+  return o.str();
+}
+
+}  // namespace sonarmap::perf
