@@ -56,8 +56,12 @@ struct FramePrep {
   std::uint64_t returns = 0;
 };
 
+// `stencils`: the TensorIntegrator's cached return stencils for this sonar, or a function of the
+// pooled sonar returning nullptr (the reference: the plain separable evaluation).
+template <class StencilsFor>
 FramePrep prepareFrame(const TensorIntegratorConfig& config, const SonarDescription& sonar, const PolarImage& raw,
-                       const map::OccupancyMap& map, const Pose& world_from_sonar, FrameStats& stats) {
+                       const map::OccupancyMap& map, const Pose& world_from_sonar, FrameStats& stats,
+                       StencilsFor&& stencils_for) {
   config.validate();
   sonar.validate();
   if (raw.rows() != sonar.range_bins || raw.cols() != sonar.beams)
@@ -70,7 +74,10 @@ FramePrep prepareFrame(const TensorIntegratorConfig& config, const SonarDescript
   FramePrep prep;
   prep.ds = sonar.downsampled(config.preprocess.downsample);
   model::TensorBuildStats tstats;
-  prep.tensor = model::buildProbabilityTensor(prep.ds, image, config.model, {}, &tstats);
+  const std::shared_ptr<const model::ReturnStencils> stencils = stencils_for(prep.ds);
+  model::TensorOptions options;
+  options.stencils = stencils.get();
+  prep.tensor = model::buildProbabilityTensor(prep.ds, image, config.model, options, &tstats);
   prep.returns = tstats.returns;
   attributeElevationToMap(prep.tensor, prep.ds, map, world_from_sonar, config.elevation_attribution);
   if (config.free_space == FreeSpaceMode::kUpToLastReturn) {
@@ -490,10 +497,22 @@ struct FastContext {
 
 TensorIntegrator::TensorIntegrator(const TensorIntegratorConfig& config) : config_(config) { config_.validate(); }
 
+std::shared_ptr<const model::ReturnStencils> TensorIntegrator::StencilCache::get(const SonarDescription& pooled_sonar,
+                                                                                  const model::SensorModelConfig& model) const {
+  if (!model::ReturnStencils::applicable(model)) return nullptr;
+  const std::lock_guard<std::mutex> lock(mutex_);
+  for (const auto& e : entries_)
+    if (e->matches(pooled_sonar, model)) return e;
+  if (entries_.size() == kCapacity) entries_.erase(entries_.begin());
+  entries_.push_back(std::make_shared<const model::ReturnStencils>(pooled_sonar, model));
+  return entries_.back();
+}
+
 FrameStats TensorIntegrator::integrate(map::OccupancyMap& map, const SonarDescription& sonar, const Pose& world_from_sonar,
                                        const PolarImage& raw_image) const {
   FrameStats stats;
-  const FramePrep prep = prepareFrame(config_, sonar, raw_image, map, world_from_sonar, stats);
+  const FramePrep prep = prepareFrame(config_, sonar, raw_image, map, world_from_sonar, stats,
+                                      [&](const SonarDescription& ds) { return stencils_.get(ds, config_.model); });
   auto& layer = map.layer();
   const auto t0 = Clock::now();
   const FastContext ctx(config_, sonar, prep, world_from_sonar, layer.voxelSize(), layer.blockSize());
@@ -590,7 +609,9 @@ FrameStats TensorIntegrator::integrate(map::OccupancyMap& map, const SonarDescri
 FrameStats integrateReference(const TensorIntegratorConfig& config, map::OccupancyMap& map, const SonarDescription& sonar,
                               const Pose& world_from_sonar, const PolarImage& raw_image) {
   FrameStats stats;
-  const FramePrep prep = prepareFrame(config, sonar, raw_image, map, world_from_sonar, stats);
+  const FramePrep prep = prepareFrame(config, sonar, raw_image, map, world_from_sonar, stats, [](const SonarDescription&) {
+    return std::shared_ptr<const model::ReturnStencils>();
+  });
   const auto t0 = Clock::now();
   auto& layer = map.layer();
   const Pose sensor_from_world = world_from_sonar.inverse();

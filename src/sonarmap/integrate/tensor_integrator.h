@@ -22,7 +22,10 @@
 //     voxel the limit is linearly interpolated in the fractional beam index (clamped to the outer
 //     beams); the voxel is compensated iff its range is strictly below the limit.
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <string>
+#include <vector>
 
 #include "sonarmap/geometry/pose.h"
 #include "sonarmap/geometry/sonar.h"
@@ -30,6 +33,7 @@
 #include "sonarmap/image/preprocess.h"
 #include "sonarmap/integrate/elevation_attribution.h"
 #include "sonarmap/map/occupancy_map.h"
+#include "sonarmap/model/return_stencils.h"
 #include "sonarmap/model/sensor_model.h"
 
 namespace sonarmap::integrate {
@@ -82,7 +86,25 @@ class TensorIntegrator {
                        const PolarImage& raw_image) const;
 
  private:
+  // The per-beam return stencils (model/return_stencils.h) of the last few sonar geometries seen,
+  // computed once each: a frame's tensor then needs no logarithm. Thread-safe; copies start empty.
+  class StencilCache {
+   public:
+    StencilCache() = default;
+    StencilCache(const StencilCache&) {}
+    StencilCache& operator=(const StencilCache&) { return *this; }
+    // nullptr when the stencils do not apply to the model (ReturnStencils::applicable).
+    std::shared_ptr<const model::ReturnStencils> get(const SonarDescription& pooled_sonar,
+                                                      const model::SensorModelConfig& model) const;
+
+   private:
+    static constexpr size_t kCapacity = 4;
+    mutable std::mutex mutex_;
+    mutable std::vector<std::shared_ptr<const model::ReturnStencils>> entries_;
+  };
+
   TensorIntegratorConfig config_;
+  StencilCache stencils_;
 };
 
 // The straightforward reference: every voxel of the FOV box, direct per-voxel evaluation of the tensor

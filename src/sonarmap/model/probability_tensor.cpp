@@ -1,10 +1,16 @@
 #include "sonarmap/model/probability_tensor.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 #include <string>
+
+#include "sonarmap/model/return_stencils.h"
 
 namespace sonarmap::model {
 
@@ -113,23 +119,100 @@ class Accumulator {
   double epsilon_;
 };
 
+// First row of every beam's first return (rows() for a beam without one).
+std::vector<int> firstReturnRows(const PolarImage& image) {
+  std::vector<int> first(static_cast<size_t>(image.cols()), image.rows());
+  for (int b = 0; b < image.cols(); ++b)
+    for (int r = 0; r < image.rows(); ++r)
+      if (image.at(r, b) != 0.0f) {
+        first[static_cast<size_t>(b)] = r;
+        break;
+      }
+  return first;
+}
+
+// The first-return free space of a cell at row i of a beam whose first return is at row `first`.
+template <class Cdf>
+double firstReturnFree(const SonarDescription& sonar, const SensorModelConfig& config, const ModelSigmas& sigma, int i,
+                       int first, Cdf& cdf) {
+  const double strength = config.first_return_free_log_odds;
+  const double r_first = first < sonar.range_bins ? sonar.binCentre(first) : std::numeric_limits<double>::infinity();
+  // fc runs from −½ (o ≤ −3) to 0 (o = 0): a smooth edge in front of the return.
+  const double o = std::isinf(r_first) ? -kWindowSupport : (sonar.binCentre(i) - r_first) / sigma.range;
+  return o <= -3.0 ? -strength : 2.0 * strength * rangeFactor(CarvingMode::kCarving, o, cdf);
+}
+
+// The stencil path (TensorOptions::stencils): every return adds its beam's precomputed stencil, then the
+// first-return free space; in parallel over bands of rows, each band owning its rows of every level, so
+// every cell receives its contributions in the serial order (returns row by row, beam by beam).
+void buildWithStencils(const SonarDescription& sonar, const PolarImage& image, const SensorModelConfig& config,
+                       const ModelSigmas& sigma, const ReturnStencils& stencils, ProbabilityTensor& tensor,
+                       QcdfCounter& cdf) {
+  const int rows = image.rows(), cols = image.cols(), levels = tensor.levels();
+  const int radius = stencils.rowRadius(), stencil_rows = 2 * radius + 1;
+  const bool free_space = config.first_return_free_log_odds > 0.0;
+  const std::vector<int> first = free_space ? firstReturnRows(image) : std::vector<int>{};
+  constexpr int kBand = 8;
+  const int bands = (rows + kBand - 1) / kBand;
+  std::atomic<std::uint64_t> evaluations{0};
+  tbb::parallel_for(tbb::blocked_range<int>(0, bands), [&](const tbb::blocked_range<int>& range) {
+    QcdfCounter local;
+    std::vector<float> free_row(static_cast<size_t>(cols));
+    for (int band = range.begin(); band != range.end(); ++band) {
+      const int a = band * kBand, b = std::min(rows, a + kBand);
+      for (int rb = std::max(0, a - radius); rb < std::min(rows, b + radius); ++rb) {
+        const float* pixels = image.rowData(rb);
+        const int d0 = std::max(-radius, a - rb), d1 = std::min(radius, b - 1 - rb);
+        for (int cb = 0; cb < cols; ++cb) {
+          if (pixels[cb] == 0.0f) continue;
+          const ReturnStencils::Column c = stencils.column(cb);
+          for (int l = 0; l < levels; ++l)
+            for (int di = d0; di <= d1; ++di) {
+              float* dst = &tensor.at(l, rb + di, c.first);
+              const float* src = c.values + (static_cast<size_t>(l) * static_cast<size_t>(stencil_rows) +
+                                             static_cast<size_t>(di + radius)) * static_cast<size_t>(c.count);
+              for (int j = 0; j < c.count; ++j) dst[j] += src[j];
+            }
+        }
+      }
+      if (!free_space) continue;
+      for (int i = a; i < b; ++i) {
+        bool any = false;
+        for (int beam = 0; beam < cols; ++beam) {
+          const int f = first[static_cast<size_t>(beam)];
+          const bool in_front = i < f;
+          free_row[static_cast<size_t>(beam)] =
+              in_front ? static_cast<float>(firstReturnFree(sonar, config, sigma, i, f, local)) : 0.0f;
+          any |= in_front;
+        }
+        if (!any) continue;
+        for (int l = 0; l < levels; ++l) {
+          float* dst = &tensor.at(l, i, 0);
+          for (int beam = 0; beam < cols; ++beam) dst[beam] += free_row[static_cast<size_t>(beam)];
+        }
+      }
+    }
+    evaluations += local.evaluations;
+  });
+  cdf.evaluations += evaluations;
+}
+
 // See SensorModelConfig::first_return_free_log_odds.
 void addFirstReturnFreeSpace(const SonarDescription& sonar, const PolarImage& image, const SensorModelConfig& config,
                              const ModelSigmas& sigma, ProbabilityTensor& tensor, QcdfCounter& cdf) {
-  const double strength = config.first_return_free_log_odds;
-  for (int b = 0; b < image.cols(); ++b) {
-    int first = image.rows();
-    for (int r = 0; r < image.rows(); ++r)
-      if (image.at(r, b) != 0.0f) {
-        first = r;
-        break;
-      }
-    const double r_first = first < image.rows() ? sonar.binCentre(first) : std::numeric_limits<double>::infinity();
-    for (int i = 0; i < std::min(first, image.rows()); ++i) {
-      // fc runs from −½ (o ≤ −3) to 0 (o = 0): a smooth edge in front of the return.
-      const double o = std::isinf(r_first) ? -kWindowSupport : (sonar.binCentre(i) - r_first) / sigma.range;
-      const double free = o <= -3.0 ? -strength : 2.0 * strength * rangeFactor(CarvingMode::kCarving, o, cdf);
-      for (int l = 0; l < tensor.levels(); ++l) tensor.at(l, i, b) += static_cast<float>(free);
+  const std::vector<int> first = firstReturnRows(image);
+  std::vector<float> free_row(static_cast<size_t>(image.cols()));
+  for (int i = 0; i < image.rows(); ++i) {
+    bool any = false;
+    for (int b = 0; b < image.cols(); ++b) {
+      const int f = first[static_cast<size_t>(b)];
+      free_row[static_cast<size_t>(b)] = i < f ? static_cast<float>(firstReturnFree(sonar, config, sigma, i, f, cdf)) : 0.0f;
+      any |= i < f;
+    }
+    if (!any) continue;
+    for (int l = 0; l < tensor.levels(); ++l) {  // level outermost: the tensor's memory order
+      float* dst = &tensor.at(l, i, 0);
+      for (int b = 0; b < image.cols(); ++b) dst[b] += free_row[static_cast<size_t>(b)];
     }
   }
 }
@@ -148,6 +231,15 @@ ProbabilityTensor buildProbabilityTensor(const SonarDescription& sonar, const Po
   const int levels = config.elevation_levels;
   ProbabilityTensor tensor(levels, sonar.range_bins, sonar.beams, tensorLevelElevations(sonar, levels));
   QcdfCounter cdf;
+  if (options.stencils && options.scheme == TensorScheme::kSeparable && options.restrict_to_support &&
+      options.stencils->matches(sonar, config)) {
+    buildWithStencils(sonar, image, config, sigma, *options.stencils, tensor, cdf);
+    if (stats) {
+      stats->qcdf_evaluations += cdf.evaluations;
+      stats->returns += image.countNonZero();
+    }
+    return tensor;
+  }
   Accumulator acc(tensor, config.combination, config.probability_epsilon);
 
   // h depends only on the level: 2 Qcdf per level for the whole tensor (A §6.2).
@@ -189,12 +281,14 @@ ProbabilityTensor buildProbabilityTensor(const SonarDescription& sonar, const Po
           g.resize(static_cast<size_t>(cols.last - cols.first + 1));
           for (int i = rows.first; i <= rows.last; ++i) f[static_cast<size_t>(i - rows.first)] = rangeFactor(config.mode, o_of(i), cdf);
           for (int j = cols.first; j <= cols.last; ++j) g[static_cast<size_t>(j - cols.first)] = windowFactor(n_of(j), cdf);
-          for (int i = rows.first; i <= rows.last; ++i)
-            for (int j = cols.first; j <= cols.last; ++j) {
-              const double p0 = probabilityFromFactors(config.mode, lambda, f[static_cast<size_t>(i - rows.first)],
-                                                       g[static_cast<size_t>(j - cols.first)], 1.0);
-              for (int l = 0; l < levels; ++l) acc.add(l, i, j, serializedProbability(p0, h[static_cast<size_t>(l)]));
-            }
+          // Level outermost, beam innermost: the tensor's memory order.
+          for (int l = 0; l < levels; ++l)
+            for (int i = rows.first; i <= rows.last; ++i)
+              for (int j = cols.first; j <= cols.last; ++j) {
+                const double p0 = probabilityFromFactors(config.mode, lambda, f[static_cast<size_t>(i - rows.first)],
+                                                         g[static_cast<size_t>(j - cols.first)], 1.0);
+                acc.add(l, i, j, serializedProbability(p0, h[static_cast<size_t>(l)]));
+              }
           break;
         }
         case TensorScheme::kSerializedPerPixel:

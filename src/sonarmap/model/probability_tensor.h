@@ -55,10 +55,17 @@ enum class TensorScheme {
   kDirect,              // 6 Qcdf per tensor cell (the reference)
 };
 
+class ReturnStencils;
+
 struct TensorOptions {
   TensorScheme scheme = TensorScheme::kSeparable;
   // false evaluates every return over the whole image (A's cost example counts it that way).
   bool restrict_to_support = true;
+  // Precomputed per-beam log-odds footprints (return_stencils.h) for this sonar and model: with them
+  // (kSeparable, restricted to the support, and stencils->matches()) the tensor is built without any
+  // logarithm, in parallel over bands of range bins (TBB). The result equals the separable scheme's
+  // up to float rounding and does not depend on the number of threads. Ignored when it does not apply.
+  const ReturnStencils* stencils = nullptr;
 };
 
 struct TensorBuildStats {

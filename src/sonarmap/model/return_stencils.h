@@ -1,0 +1,56 @@
+#pragma once
+// The log-odds footprint of one return, precomputed per beam so that building a frame's probability
+// tensor needs no logarithm at all (docs/performance.md, "tensor").
+//
+// Without carving, with one λ for every return (not intensity-weighted) and log-odds sums, the
+// contribution of a return at (bin rb, beam cb) to tensor cell (l, rb + di, j) is
+//     logit(P(f(di·Δr/σ_r), g((θ_j − θ_cb)/σ_θ), h_l))
+// (range bins are uniform, so f depends on the bin offset di only; the bearing table may be non-uniform,
+// so g depends on the beam). Every return of beam cb therefore adds the same stencil; a stencil has
+// (2W+1) rows × the beam's azimuth window × levels, W = the range support in bins. The stencils depend
+// only on the sonar and the model, not on the image: a TensorIntegrator computes them once and keeps them.
+#include <cstdint>
+#include <vector>
+
+#include "sonarmap/geometry/sonar.h"
+#include "sonarmap/model/sensor_model.h"
+
+namespace sonarmap::model {
+
+class ReturnStencils {
+ public:
+  // Whether the stencils apply: no carving, log-odds sum, not intensity-weighted.
+  static bool applicable(const SensorModelConfig& config);
+  // `sonar` describes the image (after pooling). Throws std::invalid_argument if not applicable.
+  ReturnStencils(const SonarDescription& sonar, const SensorModelConfig& config);
+
+  // Built for exactly this sonar geometry and model?
+  bool matches(const SonarDescription& sonar, const SensorModelConfig& config) const;
+
+  int rowRadius() const { return radius_; }  // W: rows rb − W … rb + W
+  int levels() const { return levels_; }
+  struct Column {
+    int first = 0;  // first beam of the azimuth window
+    int count = 0;  // beams in the window (0: the return adds nothing)
+    const float* values = nullptr;  // [(l · (2W+1) + di + W) · count + (j − first)]
+  };
+  Column column(int beam) const {
+    const Window& w = windows_[static_cast<size_t>(beam)];
+    return {w.first, w.count, values_.data() + w.offset};
+  }
+  std::uint64_t qcdfEvaluations() const { return qcdf_; }
+
+ private:
+  struct Window {
+    int first = 0, count = 0;
+    size_t offset = 0;
+  };
+  SonarDescription sonar_;
+  SensorModelConfig config_;
+  int radius_ = 0, levels_ = 0;
+  std::vector<Window> windows_;
+  std::vector<float> values_;
+  std::uint64_t qcdf_ = 0;
+};
+
+}  // namespace sonarmap::model

@@ -1,0 +1,107 @@
+// The stencil path of the tensor (model/return_stencils.h): the same tensor as the plain separable
+// evaluation (and the direct formula) on random images and non-uniform bearing tables, with and without
+// first-return free space and at any σ; independent of the thread count; not used where it does not apply.
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <numbers>
+#include <random>
+
+#include "sonarmap/model/probability_tensor.h"
+#include "sonarmap/model/return_stencils.h"
+
+namespace sonarmap::model {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+SonarDescription randomSonar(std::mt19937& rng, int trial) {
+  std::uniform_int_distribution<int> beams(16, 90), bins(20, 120);
+  auto sonar = SonarDescription::Uniform("t", beams(rng), (40 + 10 * trial) * kDeg, bins(rng), 0.5, 12.0, (8 + trial) * kDeg);
+  if (trial % 2)  // non-uniform: narrower beams at the centre
+    for (int b = 0; b < sonar.beams; ++b) {
+      const double u = -1.0 + 2.0 * (b + 0.5) / sonar.beams;
+      sonar.bearings[static_cast<size_t>(b)] = 0.5 * sonar.fieldOfView() * (0.6 * u + 0.4 * u * u * u);
+    }
+  return sonar;
+}
+
+TEST(TensorStencils, SameTensorAsThePlainSeparableEvaluation) {
+  std::mt19937 rng(12);
+  for (int trial = 0; trial < 8; ++trial) {
+    const SonarDescription sonar = randomSonar(rng, trial);
+    PolarImage image(sonar.range_bins, sonar.beams);
+    std::bernoulli_distribution hit(0.03 + 0.02 * trial);
+    for (float& v : image.data()) v = hit(rng) ? 60.0f : 0.0f;
+    SensorModelConfig config;
+    config.elevation_levels = 3 + 2 * trial;
+    config.first_return_free_log_odds = trial % 3 == 0 ? 0.0 : 4.0;
+    if (trial % 4 == 1) config.sigma_range = 2.3 * sonar.binSize();  // σ not a whole number of bins
+    if (trial % 4 == 2) config.sigma_azimuth = 0.6 * sonar.meanBeamSpacing();
+    ASSERT_TRUE(ReturnStencils::applicable(config));
+    const ReturnStencils stencils(sonar, config);
+    ASSERT_TRUE(stencils.matches(sonar, config));
+    TensorOptions fast;
+    fast.stencils = &stencils;
+    TensorBuildStats stats;
+    const auto t_fast = buildProbabilityTensor(sonar, image, config, fast, &stats);
+    const auto t_plain = buildProbabilityTensor(sonar, image, config);
+    const auto t_direct = buildProbabilityTensor(sonar, image, config, {TensorScheme::kDirect, false});
+    EXPECT_EQ(stats.returns, image.countNonZero());
+    ASSERT_EQ(t_fast.data().size(), t_plain.data().size());
+    for (size_t i = 0; i < t_fast.data().size(); ++i) {
+      ASSERT_NEAR(t_fast.data()[i], t_plain.data()[i], 1e-5) << "trial " << trial << " cell " << i;
+      ASSERT_NEAR(t_fast.data()[i], t_direct.data()[i], 1e-4) << "trial " << trial << " cell " << i;
+    }
+  }
+}
+
+TEST(TensorStencils, IndependentOfTheThreadCount) {
+  std::mt19937 rng(3);
+  const SonarDescription sonar = randomSonar(rng, 1);
+  PolarImage image(sonar.range_bins, sonar.beams);
+  std::bernoulli_distribution hit(0.1);
+  for (float& v : image.data()) v = hit(rng) ? 60.0f : 0.0f;
+  const SensorModelConfig config;
+  const ReturnStencils stencils(sonar, config);
+  TensorOptions fast;
+  fast.stencils = &stencils;
+  const auto all = buildProbabilityTensor(sonar, image, config, fast);
+  const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  const auto single = buildProbabilityTensor(sonar, image, config, fast);
+  EXPECT_EQ(all.data(), single.data());  // bit for bit
+}
+
+TEST(TensorStencils, OnlyWhereTheyApply) {
+  SensorModelConfig config;
+  EXPECT_TRUE(ReturnStencils::applicable(config));
+  config.mode = CarvingMode::kCarving;
+  EXPECT_FALSE(ReturnStencils::applicable(config));
+  const auto sonar = SonarDescription::Uniform("s", 20, 40 * kDeg, 30, 0.5, 5.0, 10 * kDeg);
+  EXPECT_THROW(ReturnStencils(sonar, config), std::invalid_argument);
+  config = {};
+  config.combination = TensorCombination::kMax;
+  EXPECT_FALSE(ReturnStencils::applicable(config));
+  config = {};
+  config.intensity_weighted = true;
+  EXPECT_FALSE(ReturnStencils::applicable(config));
+  // Stencils of another sonar or model are ignored (the plain evaluation runs).
+  config = {};
+  const ReturnStencils stencils(sonar, config);
+  SensorModelConfig other = config;
+  other.lambda = 0.3;
+  EXPECT_FALSE(stencils.matches(sonar, other));
+  PolarImage image(30, 20);
+  image.at(10, 5) = 100.0f;
+  TensorOptions options;
+  options.stencils = &stencils;
+  const auto with = buildProbabilityTensor(sonar, image, other, options);
+  const auto without = buildProbabilityTensor(sonar, image, other);
+  EXPECT_EQ(with.data(), without.data());
+  auto wider = sonar;
+  wider.range_max = 6.0;
+  EXPECT_FALSE(stencils.matches(wider, config));
+}
+
+}  // namespace
+}  // namespace sonarmap::model
