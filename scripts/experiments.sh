@@ -162,56 +162,55 @@ def runtime(name):
     t = j.get("timing", {}).get("total_s") or j.get("totals", {}).get("total_s")
     return f(t, 0) if isinstance(t, (int, float)) else "n/a"
 print("## Lakebed (seed 1): free-space compensation and carving\n")
-def near_objects(name):  # "F1 / recall" of a map in each near-object region
+def near_objects(name):  # "surface precision / recall" of a map in each near-object region
     cells = []
     for tag in ["cube", "cage", "chair"]:
         b = load(name, tag)
-        cells.append("n/a" if not b else f'{f(b["classification"]["f1"])} / {f(b["classification"]["recall"])}')
+        cells.append("n/a" if not b else f'{f(b["headline"]["surface_precision"])} / {f(b["headline"]["recall"])}')
     return cells
-def sp(c):  # precision without the voxels inside solids (below the floor), which the metric counts as correct
-    i = c["interior_true_positive"]
-    return (c["true_positive"] - i) / max(1, c["occupied"] - i)
-print("| map | F1 | precision | recall | artefacts | surface precision | occupied | cube F1 / R | cage F1 / R | chair F1 / R |")
-print("|---|---|---|---|---|---|---|---|---|---|")
+def head(a):  # the issue-9 headline cells (docs/evaluation.md)
+    h = a["headline"]
+    return (f'{f(h["phantom_rate"])} | {f(h["surface_precision"])} | {f(h["buried_fraction"])} | {f(h["recall"])} | '
+            f'{h["objects_missed"]} / {h["objects_expected"]} | {h["false_objects"]} | {f(a["solid_inclusive"]["f1_solids_correct"])}')
+print("| map | phantom rate | surface precision | buried | recall | objects missed / expected | false objects | F1 (solids correct) | occupied | cube SP / R | cage SP / R | chair SP / R |")
+print("|---|---|---|---|---|---|---|---|---|---|---|---|")
 for name in ["default", "source_a", "whole_fov", "no_compensation", "carving", "intensity", "max", "attribution", "max_attribution"]:
     n = "lakebed_" + name
     a = load(n)
     if not a: continue
-    c = a["classification"]
     near = near_objects(n)
-    print(f'| {name} | {f(c["f1"])} | {f(c["precision"])} | {f(c["recall"])} | {f(a["artefacts"]["fraction"])} | {f(sp(c))} | {c["occupied"]} | ' + " | ".join(near) + " |")
+    print(f'| {name} | {head(a)} | {a["classes"]["occupied"]} | ' + " | ".join(near) + " |")
 print("\n## Lakebed, second seed (simulator noise seed 2; defaults tuned on seed 1)\n")
-print("| map | F1 | precision | recall | surface precision | cube F1 / R | cage F1 / R | chair F1 / R |")
-print("|---|---|---|---|---|---|---|---|")
+print("| map | phantom rate | surface precision | buried | recall | objects missed / expected | false objects | F1 (solids correct) | cube SP / R | cage SP / R | chair SP / R |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
 for n in ["lakebed_seed2_default", "lakebed_seed2_whole_fov"]:
     a = load(n)
     if not a: continue
-    c = a["classification"]
     near = near_objects(n)
-    print(f'| {n} | {f(c["f1"])} | {f(c["precision"])} | {f(c["recall"])} | {f(sp(c))} | ' + " | ".join(near) + " |")
+    print(f'| {n} | {head(a)} | ' + " | ".join(near) + " |")
 print("\n## Precision-recall sweep, default lakebed map (seed 1)\n")
 a = load("lakebed_default")
 if a:
-    print("| threshold P | occupied | precision | recall |")
-    print("|---|---|---|---|")
+    print("| threshold P | occupied | surface precision | phantom rate | recall |")
+    print("|---|---|---|---|---|")
     for p in a["pr_curve"]["points"]:
-        print(f'| {p["threshold"]:.2f} | {p["occupied"]} | {f(p["precision"])} | {f(p["recall"])} |')
+        print(f'| {p["threshold"]:.2f} | {p["occupied"]} | {f(p["precision"])} | {f(p["phantom_rate"])} | {f(p["recall"])} |')
     pc = a["pr_curve"]
     print(f'\nArea under the curve: **{f(pc["area"])}** (recall span {f(pc["recall_min"])} … {f(pc["recall_max"])}).')
 print("\n## Bridge: horizontal + vertical vs either alone; pylon localisation\n")
-print("| voxel | sonars | pylons found / in view / all | mean error (m) | max error (m) | open water occupied | gaps 3/4, 4/5, 5/6 | above berm | precision | recall |")
-print("|---|---|---|---|---|---|---|---|---|---|")
+print("| voxel | sonars | pylons found / in view / all | false objects | mean error (m) | max error (m) | open water occupied | gaps 3/4, 4/5, 5/6 | above berm | phantom rate | recall |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
 for vox in ["1", "0.5", "0.1"]:
     for sensors in ["both", "horizontal", "vertical", "both_fused", "horizontal_fused", "vertical_fused", "both_true_poses"]:
         n = f"bridge_{sensors}_{vox}m"
         a = load(n)
         if not a: continue
-        L = a["localisation"]; W = a["open_water"]; c = a["classification"]
+        L = a["localisation"]; W = a["open_water"]; h = a["headline"]
         reg = {r["name"]: r for r in W["regions"]}
         gaps = ", ".join(f(reg[g]["fraction"]) if g in reg else "n/a" for g in ["gap_3_4", "gap_4_5", "gap_5_6"])
         berm = f(reg["above_berm"]["fraction"]) if "above_berm" in reg else "n/a"
-        print(f'| {vox} m | {sensors} | {L["found"]} / {L["in_view"]} / {len(L["objects"])} | {f(L["mean_error_m"])} | {f(L["max_error_m"])} | '
-              f'{f(W["fraction"])} ({W["occupied"]}/{W["observed"]}) | {gaps} | {berm} | {f(c["precision"])} | {f(c["recall"])} |')
+        print(f'| {vox} m | {sensors} | {L["found"]} / {L["in_view"]} / {len(L["objects"])} | {len(L["false_objects"])} | {f(L["mean_error_m"])} | {f(L["max_error_m"])} | '
+              f'{f(W["fraction"])} ({W["occupied"]}/{W["observed"]}) | {gaps} | {berm} | {f(h["phantom_rate"])} | {f(h["recall"])} |')
 print("\n### Per-pylon horizontal error (m)\n")
 names = None
 rows = []

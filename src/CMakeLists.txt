@@ -38,13 +38,17 @@ sonarmap_component(core MODULES geometry image model map integrate esdf plan
 sonarmap_component(io MODULES io
                    PUBLIC_DEPS sonarmap::core yaml-cpp nlohmann_json::nlohmann_json
                    PRIVATE_DEPS PNG::PNG octomap OpenVDB::openvdb ${GeographicLib_LIBRARIES})
-# The simulator (ray casting through Embree, meshes through assimp) and the metrics harness.
+# The metrics harness: core types plus JSON for its report; no Embree, no assimp, no file formats,
+# so a user of the metrics (or a ground truth of their own) does not pull in the simulator.
+sonarmap_component(eval MODULES eval
+                   PUBLIC_DEPS sonarmap::core nlohmann_json::nlohmann_json)
+# The simulator (ray casting through Embree, meshes through assimp); its scene is an eval ground truth.
 # perf: the benchmark suite of `sonarmap bench` and bench/ (OctoMap is its baseline).
-sonarmap_component(sim MODULES sim eval perf
-                   PUBLIC_DEPS sonarmap::io
+sonarmap_component(sim MODULES sim perf
+                   PUBLIC_DEPS sonarmap::io sonarmap::eval
                    PRIVATE_DEPS embree assimp::assimp octomap)
 
 # sonarmap::sonarmap is everything.
 add_library(sonarmap INTERFACE)
 add_library(sonarmap::sonarmap ALIAS sonarmap)
-target_link_libraries(sonarmap INTERFACE sonarmap::core sonarmap::io sonarmap::sim)
+target_link_libraries(sonarmap INTERFACE sonarmap::core sonarmap::io sonarmap::eval sonarmap::sim)

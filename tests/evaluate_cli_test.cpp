@@ -77,7 +77,8 @@ class EvaluateCli : public ::testing::Test {
     scene.addObject({"P1", false, {pylon}, 1.0, std::nullopt});
     sim::writeScene(scene, (dir_ / "ds" / "ground_truth" / "scene.yaml").string());
 
-    // Map: four occupied voxels whose centres average (2.35, 3.55, 1.05), and one artefact.
+    // Map: a floor layer, a 3 × 3 column 2 m tall whose centres average (2.35, 3.55) beside the
+    // pylon, and one phantom 4 m above the floor.
     map::OccupancyMapConfig cfg;
     cfg.voxel_size = 0.1;
     cfg.block_size = 8;
@@ -87,8 +88,11 @@ class EvaluateCli : public ::testing::Test {
       v.log_odds = l;
       v.observations = 3;
     };
-    for (int x : {22, 24})
-      for (int y : {34, 36}) set(map::Index3(x, y, 10), 2.0f);
+    for (int x = 0; x < 40; ++x)
+      for (int y = 10; y < 50; ++y) set(map::Index3(x, y, 0), 2.0f);
+    for (int x = 22; x < 25; ++x)
+      for (int y = 34; y < 37; ++y)
+        for (int z = 1; z <= 20; ++z) set(map::Index3(x, y, z), 2.0f);
     set(map::Index3(0, 0, 40), 4.0f);  // centre z 4.05: 4 m above the floor
     io::saveMap(m, (dir_ / "out" / "map.vdb").string());
   }
@@ -102,13 +106,16 @@ TEST_F(EvaluateCli, ReportsAndWritesJson) {
   const auto r = runCli((dir_ / "out" / "map.vdb").string() + " --ground-truth " + ds() + " --json " +
                         (dir_ / "eval" / "metrics.json").string());
   ASSERT_EQ(r.status, 0) << r.output;
-  EXPECT_NE(r.output.find("precision"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("phantom rate"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("P1"), std::string::npos) << r.output;
   const auto j = readJson(dir_ / "eval" / "metrics.json");
   EXPECT_EQ(j["frames"], 2);
-  EXPECT_EQ(j["classification"]["occupied"], 5);
-  EXPECT_EQ(j["artefacts"]["count"], 1);
-  EXPECT_GT(j["classification"]["surface_voxels"].get<int>(), 100);  // the pylon's east side and floor in view
+  EXPECT_EQ(j["classes"]["occupied"], 1600 + 180 + 1);
+  EXPECT_EQ(j["classes"]["phantom"], 1);
+  EXPECT_EQ(j["classes"]["buried"], 0);
+  EXPECT_GT(j["recall"]["surface_voxels"].get<int>(), 100);  // the pylon's east side and floor in view
+  EXPECT_TRUE(j["localisation"]["objects"][0]["found"].get<bool>());
+  EXPECT_TRUE(j["localisation"]["false_objects"].empty());  // the single phantom voxel is below the segment volume
   ASSERT_EQ(j["localisation"]["objects"].size(), 1u);
   EXPECT_NEAR(j["localisation"]["mean_error_m"].get<double>(), std::hypot(0.35, 0.55), 1e-9);
   EXPECT_EQ(j["pr_curve"]["points"].size(), 10u);
@@ -124,7 +131,7 @@ TEST_F(EvaluateCli, OutputDirectoryRunJsonObjectsCsvAndThreshold) {
   ASSERT_EQ(r.status, 0) << r.output;
   const auto j = readJson(dir_ / "m.json");
   EXPECT_EQ(j["frames"], 1);
-  EXPECT_EQ(j["classification"]["occupied"], 1);  // only the artefact's l = 4 reaches logit(0.95) = 2.94
+  EXPECT_EQ(j["classes"]["occupied"], 1);  // only the phantom's l = 4 reaches logit(0.95) = 2.94
   EXPECT_FALSE(j["localisation"]["objects"][0]["found"].get<bool>());
   EXPECT_EQ(j["localisation"]["missing"][0], "P1");
   ASSERT_EQ(j["open_water"]["regions"].size(), 1u);

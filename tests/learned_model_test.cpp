@@ -8,11 +8,16 @@
 
 #include <unistd.h>
 
+#include "sonarmap/eval/first_return_score.h"
 #include "sonarmap/io/learned_model_file.h"
 #include "sonarmap/model/learned_model.h"
 
 namespace sonarmap::model {
 namespace {
+
+using eval::FirstReturnScore;
+using eval::firstNonZeroRowPerColumn;
+using eval::scoreFirstReturns;
 
 // Binning with bins [0,10), [10,20), … so that value 10·b + 5 falls in bin b.
 IntensityBinning tens(int bins) { return IntensityBinning::uniform(0.0, 10.0 * bins, bins); }

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 
+#include "sonarmap/eval/first_return_score.h"
 #include "sonarmap/image/preprocess.h"
 #include "sonarmap/io/learned_model_file.h"
 #include "sonarmap/io/png_image.h"
@@ -13,6 +14,10 @@
 
 namespace sonarmap::model {
 namespace {
+
+using eval::FirstReturnScore;
+using eval::firstNonZeroRowPerColumn;
+using eval::scoreFirstReturns;
 
 const std::string kDir = std::string(SONARMAP_TEST_DATA_DIR) + "/didson_hull";
 

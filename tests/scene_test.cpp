@@ -164,6 +164,27 @@ TEST(Scene, SurfaceSamplesLieOnSurfacesWithTheRequestedDensity) {
   for (const Vec3& p : s.sampleSurfaces(spacing, region)) EXPECT_TRUE(region.contains(p));
 }
 
+// At a spacing wider than a facet (1 m voxels sample at 0.5 m; a 0.9 m pylon's 32 facets are 0.18 m
+// wide) every facet still gets its line of samples: the pylon's side is sampled, no gap wider than
+// the spacing along it.
+TEST(Scene, FacetsNarrowerThanTheSpacingAreSampled) {
+  Scene s;
+  s.addObject(single("pylon", cylinder({0, 0, 0}, {0, 0, 11}, 0.9)));
+  const double spacing = 0.5;
+  size_t side = 0;
+  double z_lo = 1e9, z_hi = -1e9;
+  for (const Vec3& p : s.sampleSurfaces(spacing, AlignedBox{}))
+    if (std::abs(std::hypot(p.x(), p.y()) - 0.9) < 1e-6 && p.z() > 1e-6 && p.z() < 11 - 1e-6) {
+      ++side;
+      z_lo = std::min(z_lo, p.z());
+      z_hi = std::max(z_hi, p.z());
+    }
+  // The side's area over spacing², 2π·0.9·11 / 0.25 ≈ 249, at the least.
+  EXPECT_GE(side, 249u);
+  EXPECT_LE(z_lo, spacing);
+  EXPECT_GE(z_hi, 11 - spacing);
+}
+
 TEST(Scene, EmbreeRayCasting) {
   Scene s;
   Floor f;

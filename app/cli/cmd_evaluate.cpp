@@ -9,6 +9,7 @@
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -31,7 +32,7 @@ struct EvaluateCommand {
   std::vector<std::string> open_water_text;
   double threshold = 0.0;  // 0 = the map's own
   eval::MetricsConfig config;
-  bool no_attribution = false;
+  bool no_line_of_sight = false;
 };
 
 // "x0,y0,z0,x1,y1,z1" → a box; `what` names the option in errors.
@@ -168,6 +169,9 @@ class WithReferences final : public eval::GroundTruthGeometry {
     return base_.sampleSurfaces(spacing, region);
   }
   std::vector<eval::GroundTruthObject> objects() const override { return objects_; }
+  std::optional<double> firstHit(const Vec3& origin, const Vec3& direction, double t_max) const override {
+    return base_.firstHit(origin, direction, t_max);
+  }
 
  private:
   const eval::GroundTruthGeometry& base_;
@@ -194,7 +198,7 @@ std::vector<eval::GroundTruthObject> applyObjectsCsv(std::vector<eval::GroundTru
 
 int run(EvaluateCommand& c) {
   if (c.threshold != 0.0) c.config.probability_threshold = c.threshold;
-  c.config.attribute_to_nearest_surface = !c.no_attribution;
+  c.config.line_of_sight = !c.no_line_of_sight;
   if (!c.region_text.empty()) c.config.region = parseBox(c.region_text, "--region");
   for (const auto& w : c.open_water_text) {
     const auto colon = w.find(':');
@@ -255,11 +259,8 @@ const bool registered = registerCommand(
       sub.add_option("--open-water", c->open_water_text, "Known free-water box NAME:x0,y0,z0,x1,y1,z1 (repeatable)")
           ->allow_extra_args(false);
       sub.add_option("--region", c->region_text, "Evaluate only inside the box x0,y0,z0,x1,y1,z1");
-      sub.add_option("--artefact-distance", c->config.artefact_distance, "m; occupied voxels farther from any surface are artefacts")
-          ->capture_default_str();
-      sub.add_option("--localisation-radius", c->config.localisation_radius, "m, horizontal search radius around pylon axes")
-          ->capture_default_str();
-      sub.add_flag("--no-attribution", c->no_attribution, "Do not drop object voxels nearer to another surface (the floor)");
+      sub.add_flag("--no-line-of-sight", c->no_line_of_sight,
+                   "Recall over every surface in some field of view, occluded or not (the pre-issue-9 definition)");
       return [c] { return run(*c); };
     });
 

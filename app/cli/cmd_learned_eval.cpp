@@ -5,7 +5,7 @@
 // DIDSON (didson_hull/): noise model from background/ (noise only); detection model from the
 //   frames of test/ leaving one out (5 folds); on the frame left out, the Bayesian image [B 3-7]
 //   and the floored raw image are scored as first-return detectors against test/annotated/
-//   (see model::scoreFirstReturns for the exact definitions).
+//   (see eval::scoreFirstReturns for the exact definitions).
 // ARIS (aris_watertank/): for flooring thresholds, the fraction of object / wall pixels kept and
 //   of background pixels removed, over all images.
 #include <nlohmann/json.hpp>
@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "command.h"
+#include "sonarmap/eval/first_return_score.h"
 #include "sonarmap/image/preprocess.h"
 #include "sonarmap/io/atomic_file.h"
 #include "sonarmap/io/learned_model_file.h"
@@ -52,7 +53,7 @@ std::string pct2(double v) {
   return buf;
 }
 
-nlohmann::json scoreJson(const model::FirstReturnScore& s) {
+nlohmann::json scoreJson(const eval::FirstReturnScore& s) {
   return {{"annotated_beams", s.annotated_beams},     {"detected", s.detected},
           {"early", s.early},                         {"missed", s.missed},
           {"front_pixels", s.front_pixels},           {"front_false_alarms", s.front_false_alarms},
@@ -86,7 +87,7 @@ std::vector<Frame> loadDidsonTest(const std::string& dir) {
     const PolarImage alpha = io::readPngAlpha(f.annotation_path);
     for (float v : alpha.data()) f.alpha_constant = f.alpha_constant && v == alpha.data().front();
     f.annotated_pixels = static_cast<long>(mask.countNonZero());
-    f.first_return = model::firstNonZeroRowPerColumn(mask);
+    f.first_return = eval::firstNonZeroRowPerColumn(mask);
     frames.push_back(std::move(f));
   }
   return frames;
@@ -125,8 +126,8 @@ nlohmann::json evalDidson(const EvalCommand& c, std::ostream& md) {
      << "| T | detected | early (false alarm before return) | missed | pixel false-alarm rate in front | unannotated beams with a detection |\n"
      << "|---|---|---|---|---|---|\n";
   for (double t : c.floor_thresholds) {
-    model::FirstReturnScore total;
-    for (const auto& f : frames) total += model::scoreFirstReturns(floorImage(f.image, t), t > 0 ? 1e-9 : 0.0, f.first_return, c.tolerance);
+    eval::FirstReturnScore total;
+    for (const auto& f : frames) total += eval::scoreFirstReturns(floorImage(f.image, t), t > 0 ? 1e-9 : 0.0, f.first_return, c.tolerance);
     md << "| " << t << " | " << pct(total.detectionRate()) << " | " << pct(total.earlyRate()) << " | "
        << pct(static_cast<double>(total.missed) / static_cast<double>(std::max(total.annotated_beams, 1L))) << " | "
        << pct2(total.pixelFalseAlarmRate()) << " | " << total.unannotated_with_detection << " / " << total.unannotated_beams << " |\n";
@@ -141,7 +142,7 @@ nlohmann::json evalDidson(const EvalCommand& c, std::ostream& md) {
     model::HistogramAccumulator noise_counts(grid, binning);
     io::addImageFiles(noise_counts, background, first.bit_depth);
     const model::NoiseModel noise = model::buildNoiseModel(noise_counts);
-    std::vector<model::FirstReturnScore> totals(c.bayes_thresholds.size());
+    std::vector<eval::FirstReturnScore> totals(c.bayes_thresholds.size());
     nlohmann::json folds = nlohmann::json::array();
     double evidence = 0;
     for (size_t k = 0; k < frames.size(); ++k) {
@@ -157,7 +158,7 @@ nlohmann::json evalDidson(const EvalCommand& c, std::ostream& md) {
       const PolarImage bayes = m.bayesianImage(frames[k].image);
       nlohmann::json fold{{"left_out", frames[k].raw_path}};
       for (size_t t = 0; t < c.bayes_thresholds.size(); ++t) {
-        const auto s = model::scoreFirstReturns(bayes, c.bayes_thresholds[t], frames[k].first_return, c.tolerance);
+        const auto s = eval::scoreFirstReturns(bayes, c.bayes_thresholds[t], frames[k].first_return, c.tolerance);
         totals[t] += s;
         fold["bayes"].push_back({{"threshold", c.bayes_thresholds[t]}, {"score", scoreJson(s)}});
       }

@@ -29,6 +29,9 @@ python3 - "$WORK/ds.json" "$WORK/h.json" <<'PY'
 import json, sys
 both, horiz = (json.load(open(p)) for p in sys.argv[1:3])
 L = both["localisation"]
+h = both["headline"]
+print(f'bridge 20 frames, 1 m: phantom rate {h["phantom_rate"]:.3f}, surface precision {h["surface_precision"]:.3f}, '
+      f'buried {h["buried_fraction"]:.3f}, recall {h["recall"]:.3f}, false objects {h["false_objects"]}')
 print(f'bridge 20 frames, 1 m: pylons found {L["found"]}/{len(L["objects"])}, mean error {L["mean_error_m"]}, '
       f'max {L["max_error_m"]}, missing {L["missing"]} (in view: {L["in_view"]}, missing of those: {L["missing_in_view"]})')
 berm = {r["name"]: r for r in both["open_water"]["regions"]}["above_berm"]["fraction"]
@@ -38,8 +41,12 @@ print(f'above-berm false occupancy: both {berm}, horizontal only {berm_h}')
 # missed), mean error 0.172 m, max 0.307 m; above the berm 0.571 (both) vs 0.611 (horizontal only).
 errors = []
 if L["found"] < 6: errors.append(f'only {L["found"]} pylons found (< 6)')
+if L["in_view"] < 6: errors.append(f'only {L["in_view"]} pylons in line of sight (< 6)')
 if L["missing_in_view"]: errors.append(f'pylons in view but not found: {L["missing_in_view"]}')
-if L["mean_error_m"] is None or L["mean_error_m"] > 0.3: errors.append(f'mean error {L["mean_error_m"]} > 0.3 m')
+# Truth-free localisation (segments of the map, matched afterwards): at B's own 1 m grid it must beat
+# B's Table 8 mean of 1.8 m. (A pylon seen from one side only has its centroid in front of the axis:
+# an arc of radius 0.9 m has its centroid 0.57 m in front; at 1 m voxels add up to half a voxel.)
+if L["mean_error_m"] is None or L["mean_error_m"] > 1.8: errors.append(f'mean error {L["mean_error_m"]} > 1.8 m (source B)')
 if berm is None or berm_h is None or not berm < berm_h: errors.append("both sonars do not beat horizontal alone above the berm")
 if errors: sys.exit("FAIL: " + "; ".join(errors))
 PY

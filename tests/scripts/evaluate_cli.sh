@@ -26,26 +26,30 @@ printf 'preprocess: {downsample: 1}\n' > "$WORK/no_pooling.yaml"
 
 "$SONARMAP" evaluate "$WORK/out" --ground-truth "$WORK/ds" --json "$WORK/eval/metrics.json" \
   --open-water "above:3,-2,2,6,2,2.5" >"$WORK/report.txt" || fail "evaluate failed: $(cat "$WORK/report.txt")"
-grep -q "precision" "$WORK/report.txt" || fail "report lacks precision"
-grep -q "box:" "$WORK/report.txt" || fail "report lacks the box's vertical extent"
+grep -q "phantom rate" "$WORK/report.txt" || fail "report lacks the phantom rate"
+grep -q "box:" "$WORK/report.txt" || fail "report lacks the box"
 python3 - "$WORK/eval/metrics.json" <<'PY'
 import json, sys
 j = json.load(open(sys.argv[1]))
-c = j["classification"]
+c, r, h = j["classes"], j["recall"], j["headline"]
 assert j["frames"] == 61, j["frames"]
-assert c["occupied"] > 1000 and c["true_positive"] + c["false_positive"] == c["occupied"], c
-assert c["surface_hits"] + c["false_negative"] == c["surface_voxels"] and c["surface_voxels"] > 1000, c
-assert 0.5 < c["precision"] <= 1 and 0.7 < c["recall"] <= 1, c
-assert abs(c["f1"] - 2 * c["precision"] * c["recall"] / (c["precision"] + c["recall"])) < 1e-9
-assert j["artefacts"]["fraction"] < 0.05, j["artefacts"]
-box = j["vertical_extent"][0]
-assert box["name"] == "box" and box["found"] and abs(box["top_error_m"]) <= 0.3, box
+# Every occupied voxel in exactly one class; the headline ratios are those of the counts.
+assert c["occupied"] > 1000 and c["surface"] + c["near"] + c["phantom"] + c["buried"] == c["occupied"], c
+assert h["phantom_rate"] == c["phantom"] / (c["occupied"] - c["buried"]), (h, c)
+assert h["surface_precision"] == c["surface"] / c["occupied"], (h, c)
+# Line of sight can only remove surface voxels from those in view (the box hides the floor behind it).
+assert r["hits"] <= r["surface_voxels"] < r["surface_voxels_in_fov"] and r["surface_voxels"] > 1000, r
+assert h["recall"] == r["hits"] / r["surface_voxels"], (h, r)
+# This map is clean (a noise-free synthetic sonar): no phantoms, the box found, no false object.
+assert c["phantom"] == 0 and h["false_objects"] == 0 and h["objects_missed"] == 0, (c, h)
+box = j["localisation"]["objects"][0]
+assert box["name"] == "box" and box["found"] and abs(box["map_top_m"] - box["true_top_m"]) <= 0.3, box
 pts = j["pr_curve"]["points"]
 assert len(pts) == 10 and 0 < j["pr_curve"]["area"] <= 1
 assert all(a["occupied"] >= b["occupied"] for a, b in zip(pts, pts[1:])), "occupied must fall with the threshold"
 assert j["open_water"]["regions"][0]["name"] == "above"
-print("evaluate: precision %.3f recall %.3f F1 %.3f PR-area %.3f, box top error %.2f m" %
-      (c["precision"], c["recall"], c["f1"], j["pr_curve"]["area"], box["top_error_m"]))
+print("evaluate: phantom rate %.3f surface precision %.3f recall %.3f PR-area %.3f, box error %.2f m" %
+      (h["phantom_rate"], h["surface_precision"], h["recall"], j["pr_curve"]["area"], box["position_error_m"]))
 PY
 
 # A stricter threshold occupies fewer voxels.
@@ -53,7 +57,7 @@ PY
 python3 - "$WORK/eval/metrics.json" "$WORK/strict.json" <<'PY'
 import json, sys
 a, b = (json.load(open(p)) for p in sys.argv[1:])
-assert b["classification"]["occupied"] < a["classification"]["occupied"]
+assert b["classes"]["occupied"] < a["classes"]["occupied"]
 PY
 
 # Bad input: a message naming the problem, exit 1, no JSON.

@@ -11,5 +11,11 @@ cmake -S "$src/tests/consumer" -B "$work/build" -G Ninja -DCMAKE_PREFIX_PATH="$w
       -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="$flags" >/dev/null
 cmake --build "$work/build" >/dev/null
 "$work/build/consumer"
+# The metrics component alone pulls in neither Embree nor assimp (issue 11).
+"$work/build/eval_consumer"
+if ldd "$work/build/eval_consumer" | grep -Ei 'embree|assimp|openvdb|octomap'; then
+  echo "FAIL: eval_consumer (sonarmap::eval only) loads a simulator or file-format library" >&2
+  exit 1
+fi
 # The installed CLI runs from its prefix too.
 "$work/prefix/bin/sonarmap" --version

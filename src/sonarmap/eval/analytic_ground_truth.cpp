@@ -158,6 +158,70 @@ void AnalyticGroundTruth::sample(const Primitive& q, double spacing, const Align
   }
 }
 
+std::optional<double> AnalyticGroundTruth::hit(const Primitive& q, const Vec3& o, const Vec3& d, double t_max) {
+  std::optional<double> best;
+  auto consider = [&](double t) {
+    if (t > 0.0 && t <= t_max && (!best || t < *best)) best = t;
+  };
+  switch (q.kind) {
+    case Kind::kPlane: {
+      const double nd = q.normal.dot(d);
+      if (nd != 0.0) consider(q.normal.dot(q.point - o) / nd);
+      break;
+    }
+    case Kind::kBox: {  // slabs: the entry point, or the exit point for a ray starting inside
+      double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < 3; ++k) {
+        if (d[k] == 0.0) {
+          if (o[k] < q.box.min[k] || o[k] > q.box.max[k]) return std::nullopt;
+          continue;
+        }
+        double a = (q.box.min[k] - o[k]) / d[k], b = (q.box.max[k] - o[k]) / d[k];
+        if (a > b) std::swap(a, b);
+        t0 = std::max(t0, a);
+        t1 = std::min(t1, b);
+      }
+      if (t0 <= t1) {
+        consider(t0);
+        if (!best) consider(t1);
+      }
+      break;
+    }
+    case Kind::kCylinder: {
+      const double cx = q.point.x(), cy = q.point.y(), z0 = q.box.min.z(), z1 = q.box.max.z();
+      // Lateral surface: |(o + t d − c).xy| = r.
+      const double ox = o.x() - cx, oy = o.y() - cy;
+      const double a = d.x() * d.x() + d.y() * d.y(), b = 2.0 * (ox * d.x() + oy * d.y()), c = ox * ox + oy * oy - q.radius * q.radius;
+      if (a > 0.0) {
+        const double disc = b * b - 4.0 * a * c;
+        if (disc >= 0.0)
+          for (double sgn : {-1.0, 1.0}) {
+            const double t = (-b + sgn * std::sqrt(disc)) / (2.0 * a);
+            const double z = o.z() + t * d.z();
+            if (z >= z0 && z <= z1) consider(t);
+          }
+      }
+      // Caps.
+      if (d.z() != 0.0)
+        for (double z : {z0, z1}) {
+          const double t = (z - o.z()) / d.z();
+          if (std::hypot(ox + t * d.x(), oy + t * d.y()) <= q.radius) consider(t);
+        }
+      break;
+    }
+  }
+  return best;
+}
+
+std::optional<double> AnalyticGroundTruth::firstHit(const Vec3& origin, const Vec3& direction, double t_max) const {
+  std::optional<double> best;
+  for (const auto& q : primitives_) {
+    const auto t = hit(q, origin, direction, t_max);
+    if (t && (!best || *t < *best)) best = t;
+  }
+  return best;
+}
+
 double AnalyticGroundTruth::distanceToSurface(const Vec3& p) const {
   double d = std::numeric_limits<double>::infinity();
   for (const auto& q : primitives_) d = std::min(d, surfaceDistance(q, p));

@@ -32,6 +32,8 @@ class AnalyticGroundTruth final : public GroundTruthGeometry {
   bool insideSolid(const Vec3& p) const override;
   std::vector<Vec3> sampleSurfaces(double spacing, const AlignedBox& region) const override;
   std::vector<GroundTruthObject> objects() const override { return objects_; }
+  // Exact ray–plane, ray–box (slabs) and ray–capped-cylinder intersections.
+  std::optional<double> firstHit(const Vec3& origin, const Vec3& direction, double t_max) const override;
 
  private:
   enum class Kind { kPlane, kBox, kCylinder };
@@ -45,6 +47,7 @@ class AnalyticGroundTruth final : public GroundTruthGeometry {
   };
   static double surfaceDistance(const Primitive& q, const Vec3& p);
   static bool inside(const Primitive& q, const Vec3& p);
+  static std::optional<double> hit(const Primitive& q, const Vec3& o, const Vec3& d, double t_max);
   static void sample(const Primitive& q, double spacing, const AlignedBox& region, std::vector<Vec3>& out);
 
   std::vector<Primitive> primitives_;

@@ -6,6 +6,7 @@
 // this interface, so any source of truth (a surveyed mesh, a CAD model) can be plugged in.
 //
 // All coordinates are world-frame metres, the frame the map is built in.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,11 @@ class GroundTruthGeometry {
   virtual std::vector<Vec3> sampleSurfaces(double spacing, const AlignedBox& region) const = 0;
   // The scene's named objects (may be empty).
   virtual std::vector<GroundTruthObject> objects() const = 0;
+  // Distance t in (0, t_max] along origin + t·direction (direction a unit vector) at which the ray
+  // first meets a surface, nullopt if it meets none. The metrics use it for line of sight: a surface
+  // counts for recall, and an object is expected, only if some frame's sonar could see it, not when
+  // it is hidden behind another surface (the simulator's scene answers with its ray caster).
+  virtual std::optional<double> firstHit(const Vec3& origin, const Vec3& direction, double t_max) const = 0;
 };
 
 }  // namespace sonarmap::eval

@@ -4,11 +4,11 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
-#include <unordered_map>
 #include <unordered_set>
 
 #include "sonarmap/model/sensor_model.h"
@@ -18,11 +18,16 @@ namespace sonarmap::eval {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kDistanceTolerance = 1e-9;  // m, so a surface exactly at half a diagonal counts
+constexpr double kDistanceTolerance = 1e-9;  // m, so a surface exactly at a band's edge is inside it
+// Candidates are classified against the truth in batches of this many (in parallel), so the
+// evaluation never holds more than one batch of the map.
+constexpr size_t kBatch = size_t{1} << 18;
+// How many of a surface voxel's in-view samples (nearest its centre first) are ray-cast before the
+// voxel is declared hidden: bounds the cost of occluded voxels, which fail every frame.
+constexpr size_t kLineOfSightSamplesPerVoxel = 3;
 
 using map::Index3;
 using map::Index3Hash;
-using map::Occupancy;
 using map::OccupancyVoxel;
 
 double ratio(size_t num, size_t den) { return den == 0 ? kNaN : static_cast<double>(num) / static_cast<double>(den); }
@@ -34,23 +39,11 @@ AlignedBox intersect(const AlignedBox& a, const AlignedBox& b) {
   return r;
 }
 
-AlignedBox inflate(const AlignedBox& b, double by) {
-  AlignedBox r = b;
-  r.min.array() -= by;
-  r.max.array() += by;
-  return r;
+Index3 voxelOf(const Vec3& p, double s) {
+  return Index3(static_cast<std::int64_t>(std::floor(p.x() / s)), static_cast<std::int64_t>(std::floor(p.y() / s)),
+                static_cast<std::int64_t>(std::floor(p.z() / s)));
 }
-
-// An observed voxel that some threshold of the evaluation may call occupied.
-struct Candidate {
-  Vec3 centre;
-  float log_odds;
-  bool occupied;  // at the main threshold
-  double distance;
-  bool inside;
-  bool near_surface;
-  bool truth;
-};
+Vec3 centreOf(const Index3& v, double s) { return (v.cast<double>().array() + 0.5).matrix() * s; }
 
 // A surface sample is exposed (could be seen) unless it is buried: every point a little way from it
 // along ±x, ±y, ±z is inside some solid. This removes buried surfaces (a pylon below the floor) even
@@ -65,58 +58,116 @@ bool exposed(const GroundTruthGeometry& truth, const Vec3& p, double eps) {
   return false;
 }
 
-// Surface samples labelled own/other, bucketed in cubic cells, for "is the nearest sample an own
-// one?" queries by growing shells of cells (stops as soon as the nearest sample is certain).
-class LabelledPointGrid {
- public:
-  explicit LabelledPointGrid(double cell) : cell_(cell) {}
-  void add(const Vec3& p, bool own) {
-    cells_[key(p)].push_back({p, own});
-    box_.extend(p);
-  }
-  bool empty() const { return cells_.empty(); }
-  // True if the nearest own sample is at least as close to q as the nearest other sample.
-  bool nearestIsOwn(const Vec3& q) const {
-    double own = std::numeric_limits<double>::infinity(), other = own;
-    if (cells_.empty()) return false;
-    const double reach = (box_.max - box_.min).norm() + (q - box_.min).norm();
-    const long max_ring = static_cast<long>(std::ceil(reach / cell_)) + 1;
-    const Index3 c = key(q);
-    for (long k = 0; k <= max_ring; ++k) {
-      if (k > 0) {
-        const double lower = static_cast<double>(k - 1) * cell_;  // no sample in ring ≥ k is nearer
-        if (std::min(own, other) < lower * lower) break;
-      }
-      for (long dz = -k; dz <= k; ++dz)
-        for (long dy = -k; dy <= k; ++dy)
-          for (long dx = -k; dx <= k; dx += (k == 0 || std::abs(dz) == k || std::abs(dy) == k) ? 1 : 2 * k) {
-            const auto it = cells_.find(Index3(c.x() + dx, c.y() + dy, c.z() + dz));
-            if (it == cells_.end()) continue;
-            for (const auto& [p, is_own] : it->second) {
-              double& best = is_own ? own : other;
-              best = std::min(best, (p - q).squaredNorm());
-            }
-          }
-    }
-    return own <= other;
-  }
-
- private:
-  Index3 key(const Vec3& p) const {
-    return Index3(static_cast<std::int64_t>(std::floor(p.x() / cell_)), static_cast<std::int64_t>(std::floor(p.y() / cell_)),
-                  static_cast<std::int64_t>(std::floor(p.z() / cell_)));
-  }
-  double cell_;
-  AlignedBox box_;
-  std::unordered_map<Index3, std::vector<std::pair<Vec3, bool>>, Index3Hash> cells_;
-};
-
 std::string formatNumber(double v) {
   std::ostringstream o;
   o.precision(4);
   o << v;
   return o.str();
 }
+
+struct SurfaceVoxels {
+  std::unordered_set<Index3, Index3Hash> seen;  // in line of sight (or in view, without line of sight)
+  size_t in_fov = 0;
+  size_t samples = 0, samples_in_view = 0;
+};
+
+// The voxels holding an exposed surface sample that some frame saw. The frames' view box is
+// processed in tiles of kTileVoxels voxels per edge, so memory stays bounded on long surveys and
+// each sample is tested only against the frames whose box meets its tile. Tiles are half-open (the
+// last along each axis closed): a sample on a shared face counts once.
+SurfaceVoxels surfaceVoxels(const GroundTruthGeometry& truth, const FrameVisibility& vis, const MetricsConfig& config, double s) {
+  SurfaceVoxels out;
+  AlignedBox view_box = vis.viewBox();
+  const bool use_region = !config.region.empty();
+  if (use_region) view_box = intersect(view_box, config.region);
+  if (vis.empty() || view_box.empty()) return out;
+  const double spacing = config.surface_sample_fraction * s;
+  const double exposure_eps = 0.25 * s;
+  constexpr double kTileVoxels = 128;
+  const double tile = kTileVoxels * s;
+  const Vec3 extent = view_box.max - view_box.min;
+  long n[3];
+  for (int k = 0; k < 3; ++k) n[k] = std::max(1L, static_cast<long>(std::ceil(extent[k] / tile)));
+  for (long tz = 0; tz < n[2]; ++tz)
+    for (long ty = 0; ty < n[1]; ++ty)
+      for (long tx = 0; tx < n[0]; ++tx) {
+        const long t[3] = {tx, ty, tz};
+        AlignedBox tb;
+        bool last[3];
+        for (int k = 0; k < 3; ++k) {
+          tb.min[k] = view_box.min[k] + static_cast<double>(t[k]) * tile;
+          last[k] = t[k] == n[k] - 1;
+          tb.max[k] = last[k] ? view_box.max[k] : tb.min[k] + tile;
+        }
+        const std::vector<int> near = vis.framesMeeting(tb);
+        if (near.empty()) continue;
+        std::vector<Vec3> samples;
+        for (const Vec3& p : truth.sampleSurfaces(spacing, tb)) {
+          bool mine = tb.contains(p);
+          for (int k = 0; k < 3 && mine; ++k) mine = last[k] || p[k] < tb.max[k];
+          if (mine) samples.push_back(p);
+        }
+        out.samples += samples.size();
+        // Exposed and in some field of view.
+        std::vector<char> in_view(samples.size(), 0);
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, samples.size(), 1024), [&](const tbb::blocked_range<size_t>& range) {
+          for (size_t i = range.begin(); i != range.end(); ++i)
+            in_view[i] = (!use_region || config.region.contains(samples[i])) && vis.seenByAny(samples[i], false, &near) &&
+                         exposed(truth, samples[i], exposure_eps);
+        });
+        // Group the in-view samples by voxel, nearest the voxel centre first.
+        struct Keyed {
+          Index3 voxel;
+          double to_centre;
+          size_t sample;
+        };
+        std::vector<Keyed> keyed;
+        for (size_t i = 0; i < samples.size(); ++i) {
+          if (!in_view[i]) continue;
+          const Index3 v = voxelOf(samples[i], s);
+          if (use_region && !config.region.contains(centreOf(v, s))) continue;
+          keyed.push_back({v, (samples[i] - centreOf(v, s)).squaredNorm(), i});
+        }
+        out.samples_in_view += keyed.size();
+        std::sort(keyed.begin(), keyed.end(), [](const Keyed& a, const Keyed& b) {
+          if (a.voxel.x() != b.voxel.x()) return a.voxel.x() < b.voxel.x();
+          if (a.voxel.y() != b.voxel.y()) return a.voxel.y() < b.voxel.y();
+          if (a.voxel.z() != b.voxel.z()) return a.voxel.z() < b.voxel.z();
+          return a.to_centre < b.to_centre;
+        });
+        std::vector<size_t> starts;
+        for (size_t i = 0; i < keyed.size(); ++i)
+          if (i == 0 || keyed[i].voxel != keyed[i - 1].voxel) starts.push_back(i);
+        starts.push_back(keyed.size());
+        const size_t voxels = starts.size() - 1;
+        out.in_fov += voxels;
+        std::vector<char> seen(voxels, 0);
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, voxels, 64), [&](const tbb::blocked_range<size_t>& range) {
+          for (size_t v = range.begin(); v != range.end(); ++v) {
+            if (!config.line_of_sight) {
+              seen[v] = 1;
+              continue;
+            }
+            const size_t end = std::min(starts[v + 1], starts[v] + kLineOfSightSamplesPerVoxel);
+            for (size_t i = starts[v]; i < end && !seen[v]; ++i) seen[v] = vis.seenByAny(samples[keyed[i].sample], true, &near);
+          }
+        });
+        for (size_t v = 0; v < voxels; ++v)
+          if (seen[v]) out.seen.insert(keyed[starts[v]].voxel);
+      }
+  return out;
+}
+
+// An observed voxel that some threshold of the evaluation may call occupied.
+struct Candidate {
+  Index3 index;
+  Vec3 centre;
+  float log_odds;
+  bool occupied;  // at the main threshold
+  VoxelClass cls;
+  bool truth;     // solid-inclusive truth
+  bool near_surface;
+};
 
 }  // namespace
 
@@ -133,15 +184,26 @@ void MetricsConfig::validate() const {
   };
   if (probability_threshold && !(*probability_threshold > 0.5 && *probability_threshold < 1.0))
     bad("probability_threshold", "must be in (0.5, 1), got " + formatNumber(*probability_threshold));
+  if (!(surface_band > 0.0) || !std::isfinite(surface_band)) bad("surface_band", "must be positive and finite");
+  if (!(near_band > surface_band) || !std::isfinite(near_band)) bad("near_band", "must be finite and larger than surface_band");
   if (!(surface_sample_fraction > 0.0 && surface_sample_fraction <= 0.5))
     bad("surface_sample_fraction", "must be in (0, 0.5] so every voxel a surface crosses gets a sample");
-  if (!(artefact_distance > 0.0) || !std::isfinite(artefact_distance)) bad("artefact_distance", "must be positive and finite");
-  if (!(localisation_radius > 0.0) || !std::isfinite(localisation_radius))
-    bad("localisation_radius", "must be positive and finite");
+  if (!(occlusion_tolerance_voxels >= 0.0) || !std::isfinite(occlusion_tolerance_voxels))
+    bad("occlusion_tolerance_voxels", "must be non-negative and finite");
+  segmentation.validate();
+  if (!(match_radius > 0.0) || !std::isfinite(match_radius)) bad("match_radius", "must be positive and finite");
+  if (!(structure_extent > 0.0)) bad("structure_extent", "must be positive");
   for (double t : sweep_thresholds)
     if (!(t > 0.5 && t < 1.0)) bad("sweep_thresholds", "every threshold must be in (0.5, 1), got " + formatNumber(t));
   for (const auto& r : open_water)
     if (r.box.empty()) bad("open_water", "region '" + r.name + "' is an empty box");
+}
+
+VoxelClass classifyVoxel(const GroundTruthGeometry& truth, const Vec3& centre, const MetricsConfig& config) {
+  const double d = truth.distanceToSurface(centre);
+  if (d <= config.surface_band + kDistanceTolerance) return VoxelClass::kSurface;
+  if (d <= config.near_band + kDistanceTolerance) return VoxelClass::kNear;
+  return truth.insideSolid(centre) ? VoxelClass::kBuried : VoxelClass::kPhantom;
 }
 
 bool trulyOccupied(const GroundTruthGeometry& truth, const Vec3& centre, double voxel_size) {
@@ -163,11 +225,11 @@ double prCurveArea(const std::vector<PrPoint>& points) {
   return area;
 }
 
-EvaluationResult evaluateMap(const map::OccupancyMap& map, const GroundTruthGeometry& truth,
-                             const std::vector<FrameView>& frames, const MetricsConfig& config) {
+EvaluationResult evaluateMap(const VoxelSource& source, const GroundTruthGeometry& truth, const std::vector<FrameView>& frames,
+                             const MetricsConfig& config) {
   config.validate();
-  const auto& layer = map.layer();
-  const double s = layer.voxelSize();
+  const map::OccupancyMap params(source.config());  // an empty map: its threshold and classify()
+  const double s = source.config().voxel_size;
   const bool use_region = !config.region.empty();
   auto inRegion = [&](const Vec3& c) { return !use_region || config.region.contains(c); };
 
@@ -178,9 +240,9 @@ EvaluationResult evaluateMap(const map::OccupancyMap& map, const GroundTruthGeom
   // --- the occupancy decision -------------------------------------------------------------------
   const bool explicit_threshold = config.probability_threshold.has_value();
   const float main_l = explicit_threshold ? static_cast<float>(model::logit(*config.probability_threshold))
-                                          : map.occupiedLogOdds();
+                                          : params.occupiedLogOdds();
   auto isOccupied = [&](const OccupancyVoxel& v) {
-    return explicit_threshold ? v.observations > 0 && v.log_odds >= main_l : map.classify(v) == Occupancy::kOccupied;
+    return explicit_threshold ? v.observations > 0 && v.log_odds >= main_l : params.classify(v) == map::Occupancy::kOccupied;
   };
   result.threshold_log_odds = main_l;
   result.threshold_rule = explicit_threshold ? "P >= " + formatNumber(*config.probability_threshold)
@@ -190,16 +252,71 @@ EvaluationResult evaluateMap(const map::OccupancyMap& map, const GroundTruthGeom
   float candidate_l = main_l;
   for (float l : sweep_l) candidate_l = std::min(candidate_l, l);
 
-  // --- one pass over the map: observed voxels, open water, candidates ---------------------------
+  // --- the surface the frames saw (independent of the map) ----------------------------------------
+  const FrameVisibility vis(frames, truth, config.occlusion_tolerance_voxels * s);
+  const SurfaceVoxels surface = surfaceVoxels(truth, vis, config, s);
+  result.surface_samples = surface.samples;
+  result.surface_samples_in_view = surface.samples_in_view;
+  result.recall.surface_voxels = surface.seen.size();
+  result.recall.surface_voxels_in_fov = surface.in_fov;
+
+  // --- pass 1 over the map: observed voxels, open water, classes, hits ------------------------------
   result.open_water.resize(config.open_water.size());
   for (size_t r = 0; r < config.open_water.size(); ++r) {
     result.open_water[r].name = config.open_water[r].name;
     result.open_water[r].box = config.open_water[r].box;
   }
-  std::vector<Candidate> candidates;
-  layer.forEachVoxel([&](const Index3& index, const OccupancyVoxel& v) {
-    if (v.observations == 0) return;
-    const Vec3 c = layer.voxelCentre(index);
+  const size_t sweeps = config.sweep_thresholds.size();
+  struct SweepCounts {
+    size_t occupied = 0, surface = 0, phantom = 0, buried = 0, hits = 0;
+  };
+  std::vector<SweepCounts> sweep(sweeps);
+  auto& vc = result.classes;
+  auto& si = result.solid_inclusive;
+  const double half_diagonal = std::sqrt(3.0) * s / 2.0;
+  std::vector<Candidate> batch;
+  batch.reserve(kBatch);
+  auto flush = [&] {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, batch.size(), 256), [&](const tbb::blocked_range<size_t>& range) {
+      for (size_t i = range.begin(); i != range.end(); ++i) {
+        Candidate& c = batch[i];
+        const double d = truth.distanceToSurface(c.centre);
+        const bool inside = truth.insideSolid(c.centre);
+        c.cls = d <= config.surface_band + kDistanceTolerance  ? VoxelClass::kSurface
+                : d <= config.near_band + kDistanceTolerance ? VoxelClass::kNear
+                : inside                                      ? VoxelClass::kBuried
+                                                              : VoxelClass::kPhantom;
+        c.near_surface = d <= half_diagonal + kDistanceTolerance;
+        c.truth = c.near_surface || inside;
+      }
+    });
+    for (const Candidate& c : batch) {
+      const bool hit = surface.seen.count(c.index) > 0;
+      if (c.occupied) {
+        ++vc.occupied;
+        vc.surface += c.cls == VoxelClass::kSurface;
+        vc.near += c.cls == VoxelClass::kNear;
+        vc.phantom += c.cls == VoxelClass::kPhantom;
+        vc.buried += c.cls == VoxelClass::kBuried;
+        si.true_positive += c.truth;
+        si.false_positive += !c.truth;
+        si.interior_true_positive += c.truth && !c.near_surface;
+        result.recall.hits += hit;
+      }
+      for (size_t k = 0; k < sweeps; ++k) {
+        if (c.log_odds < sweep_l[k]) continue;
+        auto& w = sweep[k];
+        ++w.occupied;
+        w.surface += c.cls == VoxelClass::kSurface;
+        w.phantom += c.cls == VoxelClass::kPhantom;
+        w.buried += c.cls == VoxelClass::kBuried;
+        w.hits += hit;
+      }
+    }
+    batch.clear();
+  };
+  source.forEachObserved([&](const Index3& index, const OccupancyVoxel& v) {
+    const Vec3 c = centreOf(index, s);
     if (!inRegion(c)) return;
     ++result.observed_voxels;
     const bool occ = isOccupied(v);
@@ -208,138 +325,40 @@ EvaluationResult evaluateMap(const map::OccupancyMap& map, const GroundTruthGeom
         ++result.open_water[r].observed;
         result.open_water[r].occupied += occ;
       }
-    if (v.log_odds >= candidate_l || occ) candidates.push_back({c, v.log_odds, occ, 0.0, false, false, false});
+    if (v.log_odds >= candidate_l || occ) {
+      batch.push_back({index, c, v.log_odds, occ, VoxelClass::kSurface, false, false});
+      if (batch.size() == kBatch) flush();
+    }
   });
+  flush();
+  batch.shrink_to_fit();
   for (auto& w : result.open_water) {
     w.fraction = ratio(w.occupied, w.observed);
     result.open_water_observed += w.observed;
     result.open_water_occupied += w.occupied;
   }
   result.open_water_fraction = ratio(result.open_water_occupied, result.open_water_observed);
-
-  // --- truth of every candidate -------------------------------------------------------------------
-  const double half_diagonal = std::sqrt(3.0) * s / 2.0;
-  for (auto& c : candidates) {
-    c.distance = truth.distanceToSurface(c.centre);
-    c.inside = truth.insideSolid(c.centre);
-    c.near_surface = c.distance <= half_diagonal + kDistanceTolerance;
-    c.truth = c.near_surface || c.inside;
+  vc.phantom_rate = ratio(vc.phantom, vc.occupied - vc.buried);
+  vc.surface_precision = ratio(vc.surface, vc.occupied);
+  vc.buried_fraction = ratio(vc.buried, vc.occupied);
+  result.recall.recall = ratio(result.recall.hits, result.recall.surface_voxels);
+  si.precision_solids_correct = ratio(si.true_positive, vc.occupied);
+  {
+    const double p = si.precision_solids_correct, r = result.recall.recall;
+    si.f1_solids_correct = std::isnan(p) || std::isnan(r) ? kNaN : p + r > 0.0 ? 2.0 * p * r / (p + r) : 0.0;
   }
-
-  // --- precision and artefacts -----------------------------------------------------------------
-  auto& cm = result.classification;
-  for (const auto& c : candidates) {
-    if (!c.occupied) continue;
-    ++cm.occupied;
-    if (c.truth) {
-      ++cm.true_positive;
-      cm.interior_true_positive += !c.near_surface;
-    } else {
-      ++cm.false_positive;
-    }
-    result.artefacts.count += !c.inside && c.distance > config.artefact_distance;
-  }
-  cm.precision = ratio(cm.true_positive, cm.occupied);
-  result.artefacts.fraction = ratio(result.artefacts.count, cm.occupied);
-
-  // --- recall, restricted to what some frame's field of view covered -------------------------------
-  const double spacing = config.surface_sample_fraction * s;
-  const double exposure_eps = 0.25 * s;
-  std::vector<float> surface_l;  // log-odds of each surface voxel (−inf if never observed)
-  struct FrameCheck {
-    const SonarDescription* sonar;
-    Pose sonar_from_world;
-    AlignedBox box;
-    bool sees(const Vec3& p) const { return box.contains(p) && sonar->inFieldOfView(toSpherical(sonar_from_world * p)); }
-  };
-  std::vector<FrameCheck> checks;
-  AlignedBox view_box;
-  for (const auto& f : frames) {
-    checks.push_back({&f.sonar, f.world_from_sonar.inverse(), f.sonar.fieldOfViewBox(f.world_from_sonar)});
-    view_box.extend(checks.back().box);
-  }
-  if (!frames.empty()) {
-    if (use_region) view_box = intersect(view_box, config.region);
-    // The view box is processed in tiles of kTileVoxels voxels per edge, so memory stays bounded on
-    // long surveys and each sample is tested only against the frames whose box meets its tile.
-    // Tiles are half-open (the last along each axis closed): a sample on a shared face counts once.
-    constexpr double kTileVoxels = 128;
-    std::unordered_set<Index3, Index3Hash> surface;
-    if (!view_box.empty()) {
-      const double tile = kTileVoxels * s;
-      const Vec3 extent = view_box.max - view_box.min;
-      long n[3];
-      for (int k = 0; k < 3; ++k) n[k] = std::max(1L, static_cast<long>(std::ceil(extent[k] / tile)));
-      for (long tz = 0; tz < n[2]; ++tz)
-        for (long ty = 0; ty < n[1]; ++ty)
-          for (long tx = 0; tx < n[0]; ++tx) {
-            const long t[3] = {tx, ty, tz};
-            AlignedBox tb;
-            bool last[3];
-            for (int k = 0; k < 3; ++k) {
-              tb.min[k] = view_box.min[k] + static_cast<double>(t[k]) * tile;
-              last[k] = t[k] == n[k] - 1;
-              tb.max[k] = last[k] ? view_box.max[k] : tb.min[k] + tile;
-            }
-            std::vector<const FrameCheck*> near;
-            for (const auto& f : checks)
-              if (!intersect(f.box, tb).empty()) near.push_back(&f);
-            if (near.empty()) continue;
-            std::vector<Vec3> samples;
-            for (const Vec3& p : truth.sampleSurfaces(spacing, tb)) {
-              bool mine = tb.contains(p);
-              for (int k = 0; k < 3 && mine; ++k) mine = last[k] || p[k] < tb.max[k];
-              if (mine) samples.push_back(p);
-            }
-            result.surface_samples += samples.size();
-            std::vector<char> seen(samples.size(), 0);
-            tbb::parallel_for(tbb::blocked_range<size_t>(0, samples.size(), 1024), [&](const tbb::blocked_range<size_t>& range) {
-              for (size_t i = range.begin(); i != range.end(); ++i) {
-                const Vec3& p = samples[i];
-                if (!inRegion(p)) continue;
-                for (const FrameCheck* f : near)
-                  if (f->sees(p)) {
-                    seen[i] = 1;
-                    break;
-                  }
-              }
-            });
-            for (size_t i = 0; i < samples.size(); ++i)
-              if (seen[i] && exposed(truth, samples[i], exposure_eps)) {
-                ++result.surface_samples_in_view;
-                const Index3 v = layer.pointToVoxel(samples[i]);
-                if (inRegion(layer.voxelCentre(v))) surface.insert(v);
-              }
-          }
-    }
-    for (const Index3& v : surface) {
-      const OccupancyVoxel* voxel = layer.findVoxel(v);
-      const bool observed = voxel && voxel->observations > 0;
-      surface_l.push_back(observed ? voxel->log_odds : -std::numeric_limits<float>::infinity());
-      cm.surface_hits += voxel && isOccupied(*voxel);
-    }
-    cm.surface_voxels = surface.size();
-    cm.false_negative = cm.surface_voxels - cm.surface_hits;
-  }
-  cm.recall = ratio(cm.surface_hits, cm.surface_voxels);
-  if (std::isnan(cm.precision) || std::isnan(cm.recall))
-    cm.f1 = kNaN;
-  else
-    cm.f1 = cm.precision + cm.recall > 0.0 ? 2.0 * cm.precision * cm.recall / (cm.precision + cm.recall) : 0.0;
 
   // --- precision–recall sweep -----------------------------------------------------------------------
-  for (size_t k = 0; k < config.sweep_thresholds.size(); ++k) {
+  for (size_t k = 0; k < sweeps; ++k) {
     PrPoint pt;
     pt.threshold = config.sweep_thresholds[k];
-    size_t tp = 0, hits = 0;
-    for (const auto& c : candidates)
-      if (c.log_odds >= sweep_l[k]) {
-        ++pt.occupied;
-        tp += c.truth;
-      }
-    for (float l : surface_l) hits += l >= sweep_l[k];
-    pt.precision = ratio(tp, pt.occupied);
-    pt.recall = ratio(hits, surface_l.size());
+    pt.occupied = sweep[k].occupied;
+    pt.surface = sweep[k].surface;
+    pt.phantom = sweep[k].phantom;
+    pt.buried = sweep[k].buried;
+    pt.precision = ratio(pt.surface, pt.occupied);
+    pt.phantom_rate = ratio(pt.phantom, pt.occupied - pt.buried);
+    pt.recall = ratio(sweep[k].hits, surface.seen.size());
     result.pr_curve.points.push_back(pt);
   }
   result.pr_curve.area = prCurveArea(result.pr_curve.points);
@@ -351,119 +370,141 @@ EvaluationResult evaluateMap(const map::OccupancyMap& map, const GroundTruthGeom
       result.pr_curve.recall_max = std::isnan(result.pr_curve.recall_max) ? pt.recall : std::max(result.pr_curve.recall_max, pt.recall);
     }
 
-  // --- objects ----------------------------------------------------------------------------------------
-  // Occupied candidates passing `filter`, minus those nearer to another surface than to the object's
-  // own (samples inside its bounds inflated by half a voxel), when attribution is on.
-  const AlignedBox map_box = layer.allocatedBox();
-  auto objectVoxels = [&](const GroundTruthObject& o, const AlignedBox& search, auto&& filter) {
-    std::vector<const Candidate*> picked;
-    for (const auto& c : candidates)
-      if (c.occupied && filter(c)) picked.push_back(&c);
-    if (!config.attribute_to_nearest_surface || picked.empty() || search.empty()) return picked;
-    const AlignedBox own_box = inflate(o.bounds, 0.5 * s);
-    LabelledPointGrid grid(s);
-    bool any_other = false;
-    for (const Vec3& p : truth.sampleSurfaces(spacing, search))
-      if (exposed(truth, p, exposure_eps)) {
-        const bool own = own_box.contains(p);
-        grid.add(p, own);
-        any_other |= !own;
-      }
-    if (!any_other) return picked;
-    std::erase_if(picked, [&](const Candidate* c) { return !grid.nearestIsOwn(c->centre); });
-    return picked;
-  };
+  // --- passes 2 and 3: truth-free segments, then matched to the true objects ------------------------
+  const SegmentationResult seg = segmentObjects(
+      [&](const std::function<void(const Index3&)>& visit) {
+        source.forEachObserved([&](const Index3& index, const OccupancyVoxel& v) {
+          if (isOccupied(v) && inRegion(centreOf(index, s))) visit(index);
+        });
+      },
+      s, config.segmentation);
+  auto& loc = result.localisation;
+  loc.segments = seg.segments.size();
+  loc.object_voxels = seg.object_voxels;
 
   const auto objects = truth.objects();
-  auto& loc = result.localisation;
-  double error_sum = 0.0;
-  loc.max_error = kNaN;
-  for (const auto& o : objects) {
-    if (!o.vertical_axis) continue;
+  const double spacing = config.surface_sample_fraction * s;
+  const double exposure_eps = 0.25 * s;
+  // Match distance of a segment centroid to an object (see MetricsConfig::match_radius).
+  auto matchDistance = [&](const GroundTruthObject& o, const Vec3& c) {
+    if (o.vertical_axis) {
+      if (!o.bounds.empty() && (c.z() < o.bounds.min.z() - config.match_radius || c.z() > o.bounds.max.z() + config.match_radius))
+        return std::numeric_limits<double>::infinity();
+      return std::hypot(c.x() - o.reference.x(), c.y() - o.reference.y());
+    }
+    if (o.bounds.empty()) return (c - o.reference).norm();
+    return (c - c.cwiseMax(o.bounds.min).cwiseMin(o.bounds.max)).norm();
+  };
+  std::vector<std::vector<const Segment*>> matched(objects.size());
+  for (const Segment& g : seg.segments) {
+    size_t best = objects.size();
+    double best_d = std::numeric_limits<double>::infinity();
+    for (size_t i = 0; i < objects.size(); ++i) {
+      const double d = matchDistance(objects[i], g.centroid);
+      if (d < best_d) {
+        best_d = d;
+        best = i;
+      }
+    }
+    if (best < objects.size() && best_d <= config.match_radius + kDistanceTolerance) {
+      matched[best].push_back(&g);
+    } else {
+      FalseObject f{g.centroid, g.voxels, g.volume, best < objects.size() ? objects[best].name : "", best_d};
+      if (best == objects.size()) f.nearest_distance = kNaN;
+      loc.false_objects.push_back(f);
+    }
+  }
+
+  double error_sum = 0.0, position_sum = 0.0;
+  size_t axis_found = 0, compact_found = 0;
+  loc.max_error = loc.max_position_error = kNaN;
+  for (size_t i = 0; i < objects.size(); ++i) {
+    const GroundTruthObject& o = objects[i];
     ObjectLocalisation ol;
     ol.name = o.name;
     ol.reference = o.reference;
-    const double z_lo = o.bounds.empty() ? map_box.min.z() : o.bounds.min.z() - s;
-    const double z_hi = o.bounds.empty() ? map_box.max.z() : o.bounds.max.z() + s;
-    const double reach = config.localisation_radius + s;
-    AlignedBox search;
-    search.extend(Vec3(o.reference.x() - reach, o.reference.y() - reach, z_lo - s));
-    search.extend(Vec3(o.reference.x() + reach, o.reference.y() + reach, z_hi + s));
-    if (use_region) search = intersect(search, config.region);
-    const auto voxels = objectVoxels(o, search, [&](const Candidate& c) {
-      return std::hypot(c.centre.x() - o.reference.x(), c.centre.y() - o.reference.y()) <= config.localisation_radius &&
-             c.centre.z() >= z_lo && c.centre.z() <= z_hi;
-    });
-    ol.voxels = voxels.size();
-    ol.found = !voxels.empty();
-    // In view: some exposed surface sample of the object lay inside some frame's field of view
-    // (without frames this cannot be told, and every object counts as in view).
+    ol.vertical_axis = o.vertical_axis;
+    ol.structure = !o.bounds.empty() && std::max(o.bounds.max.x() - o.bounds.min.x(), o.bounds.max.y() - o.bounds.min.y()) >
+                                            config.structure_extent;
+    // Expected: an exposed surface sample of it in line of sight of some frame (every object
+    // counts without frames: nothing can be told).
+    AlignedBox probe = o.bounds;
+    if (use_region) probe = intersect(probe, config.region);
     ol.in_view = frames.empty();
-    if (!ol.in_view && !o.bounds.empty())
-      for (const Vec3& p : truth.sampleSurfaces(spacing, o.bounds)) {
-        if (!exposed(truth, p, exposure_eps)) continue;
-        ol.in_view = std::any_of(checks.begin(), checks.end(), [&](const FrameCheck& f) { return f.sees(p); });
-        if (ol.in_view) break;
+    double visible_lo = std::numeric_limits<double>::infinity(), visible_hi = -visible_lo;
+    if (!probe.empty()) {
+      std::vector<Vec3> samples = truth.sampleSurfaces(spacing, probe);
+      if (o.vertical_axis && !o.bounds.empty()) {
+        // A pile's own surface, not the bed in the corners of its box (at √2 × its radius). The
+        // bounds may come from a triangulation inscribed in the true circle: 10 % of margin.
+        const double r = 0.55 * std::max(o.bounds.max.x() - o.bounds.min.x(), o.bounds.max.y() - o.bounds.min.y());
+        std::erase_if(samples, [&](const Vec3& p) { return std::hypot(p.x() - o.reference.x(), p.y() - o.reference.y()) > r; });
       }
+      std::vector<char> ok(samples.size(), 0);
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, samples.size(), 256), [&](const tbb::blocked_range<size_t>& range) {
+        for (size_t k = range.begin(); k != range.end(); ++k) ok[k] = exposed(truth, samples[k], exposure_eps);
+      });
+      std::atomic<bool> seen{ol.in_view};
+      for (size_t k = 0; k < samples.size(); ++k)
+        if (ok[k]) {
+          visible_lo = std::min(visible_lo, samples[k].z());
+          visible_hi = std::max(visible_hi, samples[k].z());
+        }
+      if (!seen)
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, samples.size(), 64), [&](const tbb::blocked_range<size_t>& range) {
+          for (size_t k = range.begin(); k != range.end() && !seen.load(std::memory_order_relaxed); ++k)
+            if (ok[k] && vis.seenByAny(samples[k], config.line_of_sight)) seen = true;
+        });
+      ol.in_view = seen;
+    }
+    if (visible_lo <= visible_hi) {
+      ol.true_bottom = std::clamp(visible_lo, o.bounds.min.z(), o.bounds.max.z());
+      ol.true_top = std::clamp(visible_hi, o.bounds.min.z(), o.bounds.max.z());
+    } else {
+      ol.true_bottom = o.bounds.empty() ? kNaN : o.bounds.min.z();
+      ol.true_top = o.bounds.empty() ? kNaN : o.bounds.max.z();
+    }
     loc.in_view += ol.in_view;
+
+    ol.segments = matched[i].size();
+    ol.found = !matched[i].empty();
+    ol.horizontal_error = ol.position_error = kNaN;
+    ol.map_bottom = ol.map_top = kNaN;
     if (ol.found) {
       Vec3 sum = Vec3::Zero();
-      for (const Candidate* c : voxels) sum += c->centre;
-      ol.centroid = sum / static_cast<double>(voxels.size());
-      ol.horizontal_error = std::hypot(ol.centroid.x() - o.reference.x(), ol.centroid.y() - o.reference.y());
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (const Segment* g : matched[i]) {
+        sum += g->centroid * static_cast<double>(g->voxels);
+        ol.voxels += g->voxels;
+        lo = std::min(lo, g->box.min.z());
+        hi = std::max(hi, g->box.max.z());
+      }
+      ol.centroid = sum / static_cast<double>(ol.voxels);
+      ol.map_bottom = lo;
+      ol.map_top = hi;
       ++loc.found;
-      error_sum += ol.horizontal_error;
-      loc.max_error = std::isnan(loc.max_error) ? ol.horizontal_error : std::max(loc.max_error, ol.horizontal_error);
+      if (!ol.structure) {
+        ol.horizontal_error = std::hypot(ol.centroid.x() - o.reference.x(), ol.centroid.y() - o.reference.y());
+        ol.position_error = (ol.centroid - o.reference).norm();
+        if (o.vertical_axis) {
+          ++axis_found;
+          error_sum += ol.horizontal_error;
+          loc.max_error = std::isnan(loc.max_error) ? ol.horizontal_error : std::max(loc.max_error, ol.horizontal_error);
+        } else {
+          ++compact_found;
+          position_sum += ol.position_error;
+          loc.max_position_error =
+              std::isnan(loc.max_position_error) ? ol.position_error : std::max(loc.max_position_error, ol.position_error);
+        }
+      }
     } else {
       loc.missing.push_back(o.name);
       if (ol.in_view) loc.missing_in_view.push_back(o.name);
     }
     loc.objects.push_back(ol);
   }
-  loc.mean_error = loc.found ? error_sum / static_cast<double>(loc.found) : kNaN;
-
-  for (const auto& o : objects) {
-    VerticalExtent ve;
-    ve.name = o.name;
-    if (o.bounds.empty()) {
-      ve.true_bottom = ve.true_top = ve.bounds_bottom = ve.bounds_top = kNaN;
-    } else {
-      ve.bounds_bottom = ve.true_bottom = o.bounds.min.z();
-      ve.bounds_top = ve.true_top = o.bounds.max.z();
-      // The visible part: the z-range of the exposed surface samples in the bounds (a pylon's
-      // bounds may reach below the floor), clipped to the bounds.
-      double visible_lo = std::numeric_limits<double>::infinity(), visible_hi = -visible_lo;
-      for (const Vec3& p : truth.sampleSurfaces(spacing, o.bounds))
-        if (exposed(truth, p, exposure_eps)) {
-          visible_lo = std::min(visible_lo, p.z());
-          visible_hi = std::max(visible_hi, p.z());
-        }
-      if (visible_lo <= visible_hi) {
-        ve.true_bottom = std::clamp(visible_lo, o.bounds.min.z(), o.bounds.max.z());
-        ve.true_top = std::clamp(visible_hi, o.bounds.min.z(), o.bounds.max.z());
-      }
-      const AlignedBox within = inflate(o.bounds, s);
-      AlignedBox search = inflate(o.bounds, 2.0 * s);
-      if (use_region) search = intersect(search, config.region);
-      const auto voxels = objectVoxels(o, search, [&](const Candidate& c) { return within.contains(c.centre); });
-      ve.voxels = voxels.size();
-      ve.found = !voxels.empty();
-      if (ve.found) {
-        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-        for (const Candidate* c : voxels) {
-          lo = std::min(lo, c->centre.z() - 0.5 * s);
-          hi = std::max(hi, c->centre.z() + 0.5 * s);
-        }
-        ve.map_bottom = lo;
-        ve.map_top = hi;
-        ve.bottom_error = lo - ve.true_bottom;
-        ve.top_error = hi - ve.true_top;
-        ve.extent_error = (hi - lo) - (ve.true_top - ve.true_bottom);
-      }
-    }
-    if (!ve.found) ve.map_bottom = ve.map_top = ve.bottom_error = ve.top_error = ve.extent_error = kNaN;
-    result.vertical_extent.push_back(ve);
-  }
+  loc.mean_error = axis_found ? error_sum / static_cast<double>(axis_found) : kNaN;
+  loc.mean_position_error = compact_found ? position_sum / static_cast<double>(compact_found) : kNaN;
   return result;
 }
 

@@ -33,58 +33,81 @@ nlohmann::json toJson(const EvaluationResult& r) {
   j["frames"] = r.frames;
   j["surface_samples"] = r.surface_samples;
   j["surface_samples_in_view"] = r.surface_samples_in_view;
-  const auto& c = r.classification;
-  j["classification"] = {{"occupied", c.occupied},
-                         {"true_positive", c.true_positive},
-                         {"false_positive", c.false_positive},
-                         {"interior_true_positive", c.interior_true_positive},
-                         {"surface_voxels", c.surface_voxels},
-                         {"surface_hits", c.surface_hits},
-                         {"false_negative", c.false_negative},
-                         {"precision", num(c.precision)},
-                         {"recall", num(c.recall)},
-                         {"f1", num(c.f1)}};
-  j["artefacts"] = {{"count", r.artefacts.count}, {"fraction", num(r.artefacts.fraction)}};
+  const auto& c = r.classes;
+  const auto& L = r.localisation;
+  j["headline"] = {{"phantom_rate", num(c.phantom_rate)},
+                   {"surface_precision", num(c.surface_precision)},
+                   {"buried_fraction", num(c.buried_fraction)},
+                   {"recall", num(r.recall.recall)},
+                   {"objects_expected", L.in_view},
+                   {"objects_missed", L.missing_in_view.size()},
+                   {"false_objects", L.false_objects.size()},
+                   {"pylon_mean_error_m", num(L.mean_error)}};
+  j["classes"] = {{"occupied", c.occupied}, {"surface", c.surface},   {"near", c.near},
+                  {"phantom", c.phantom},   {"buried", c.buried},     {"phantom_rate", num(c.phantom_rate)},
+                  {"surface_precision", num(c.surface_precision)},    {"buried_fraction", num(c.buried_fraction)}};
+  j["recall"] = {{"surface_voxels", r.recall.surface_voxels},
+                 {"surface_voxels_in_fov", r.recall.surface_voxels_in_fov},
+                 {"hits", r.recall.hits},
+                 {"recall", num(r.recall.recall)}};
+  const auto& si = r.solid_inclusive;
+  j["solid_inclusive"] = {{"true_positive", si.true_positive},
+                          {"false_positive", si.false_positive},
+                          {"interior_true_positive", si.interior_true_positive},
+                          {"precision_solids_correct", num(si.precision_solids_correct)},
+                          {"f1_solids_correct", num(si.f1_solids_correct)}};
   nlohmann::json objects = nlohmann::json::array();
-  for (const auto& o : r.localisation.objects)
+  for (const auto& o : L.objects)
     objects.push_back({{"name", o.name},
                        {"reference", vec(o.reference)},
-                       {"found", o.found},
+                       {"vertical_axis", o.vertical_axis},
+                       {"structure", o.structure},
                        {"in_view", o.in_view},
+                       {"found", o.found},
+                       {"segments", o.segments},
                        {"voxels", o.voxels},
                        {"centroid", o.found ? vec(o.centroid) : nlohmann::json(nullptr)},
-                       {"horizontal_error_m", o.found ? num(o.horizontal_error) : nlohmann::json(nullptr)}});
+                       {"horizontal_error_m", num(o.horizontal_error)},
+                       {"position_error_m", num(o.position_error)},
+                       {"true_bottom_m", num(o.true_bottom)},
+                       {"true_top_m", num(o.true_top)},
+                       {"map_bottom_m", num(o.map_bottom)},
+                       {"map_top_m", num(o.map_top)}});
+  nlohmann::json false_objects = nlohmann::json::array();
+  for (const auto& f : L.false_objects)
+    false_objects.push_back({{"centroid", vec(f.centroid)},
+                             {"voxels", f.voxels},
+                             {"volume_m3", f.volume},
+                             {"nearest", f.nearest},
+                             {"nearest_distance_m", num(f.nearest_distance)}});
   j["localisation"] = {{"objects", objects},
-                       {"found", r.localisation.found},
-                       {"mean_error_m", num(r.localisation.mean_error)},
-                       {"max_error_m", num(r.localisation.max_error)},
-                       {"missing", r.localisation.missing},
-                       {"in_view", r.localisation.in_view},
-                       {"missing_in_view", r.localisation.missing_in_view}};
-  nlohmann::json extents = nlohmann::json::array();
-  for (const auto& e : r.vertical_extent)
-    extents.push_back({{"name", e.name},
-                       {"found", e.found},
-                       {"voxels", e.voxels},
-                       {"bounds_bottom_m", num(e.bounds_bottom)},
-                       {"bounds_top_m", num(e.bounds_top)},
-                       {"true_bottom_m", num(e.true_bottom)},
-                       {"true_top_m", num(e.true_top)},
-                       {"map_bottom_m", num(e.map_bottom)},
-                       {"map_top_m", num(e.map_top)},
-                       {"bottom_error_m", num(e.bottom_error)},
-                       {"top_error_m", num(e.top_error)},
-                       {"extent_error_m", num(e.extent_error)}});
-  j["vertical_extent"] = extents;
+                       {"segments", L.segments},
+                       {"object_voxels", L.object_voxels},
+                       {"in_view", L.in_view},
+                       {"found", L.found},
+                       {"missing", L.missing},
+                       {"missing_in_view", L.missing_in_view},
+                       {"false_objects", false_objects},
+                       {"mean_error_m", num(L.mean_error)},
+                       {"max_error_m", num(L.max_error)},
+                       {"mean_position_error_m", num(L.mean_position_error)},
+                       {"max_position_error_m", num(L.max_position_error)}};
   nlohmann::json points = nlohmann::json::array();
   for (const auto& p : r.pr_curve.points)
-    points.push_back({{"threshold", p.threshold}, {"occupied", p.occupied}, {"precision", num(p.precision)}, {"recall", num(p.recall)}});
+    points.push_back({{"threshold", p.threshold},
+                      {"occupied", p.occupied},
+                      {"surface", p.surface},
+                      {"phantom", p.phantom},
+                      {"buried", p.buried},
+                      {"precision", num(p.precision)},
+                      {"phantom_rate", num(p.phantom_rate)},
+                      {"recall", num(p.recall)}});
   j["pr_curve"] = {{"points", points},
                    {"area", num(r.pr_curve.area)},
                    {"recall_min", num(r.pr_curve.recall_min)},
                    {"recall_max", num(r.pr_curve.recall_max)},
-                   {"method", "trapezoid over points sorted by recall; held at the lowest-recall point's precision "
-                              "down to recall 0; not extended past the highest recall"}};
+                   {"method", "surface precision over recall; trapezoid over points sorted by recall; held at the "
+                              "lowest-recall point's precision down to recall 0; not extended past the highest recall"}};
   nlohmann::json water = nlohmann::json::array();
   for (const auto& w : r.open_water)
     water.push_back({{"name", w.name}, {"box", box(w.box)}, {"observed", w.observed}, {"occupied", w.occupied}, {"fraction", num(w.fraction)}});
@@ -97,38 +120,39 @@ nlohmann::json toJson(const EvaluationResult& r) {
 
 std::string formatReport(const EvaluationResult& r) {
   std::ostringstream o;
-  const auto& c = r.classification;
+  const auto& c = r.classes;
+  const auto& L = r.localisation;
   o << "Map evaluation (voxel " << fmt(r.voxel_size, " m") << ", occupied = " << r.threshold_rule << ")\n";
   o << "  observed voxels      " << r.observed_voxels << ", occupied " << c.occupied << "\n";
-  o << "  precision            " << fmt(c.precision) << "  (" << c.true_positive << " true / " << c.false_positive
-    << " false positives; " << c.interior_true_positive << " inside solids)\n";
-  o << "  recall               " << fmt(c.recall) << "  (" << c.surface_hits << " of " << c.surface_voxels
-    << " surface voxels in view of " << r.frames << " frames)\n";
-  o << "  F1                   " << fmt(c.f1) << "\n";
-  o << "  artefacts            " << r.artefacts.count << " (" << pct(r.artefacts.fraction) << " of occupied)\n";
-  o << "  PR-curve area        " << fmt(r.pr_curve.area) << "  (recall span " << fmt(r.pr_curve.recall_min) << " … "
-    << fmt(r.pr_curve.recall_max) << ")\n";
-  for (const auto& p : r.pr_curve.points)
-    o << "    P >= " << fmt(p.threshold, "", 2) << ": precision " << fmt(p.precision) << ", recall " << fmt(p.recall)
-      << " (" << p.occupied << " occupied)\n";
-  if (!r.localisation.objects.empty()) {
-    o << "  localisation         mean " << fmt(r.localisation.mean_error, " m", 2) << ", max "
-      << fmt(r.localisation.max_error, " m", 2) << ", found " << r.localisation.found << " of "
-      << r.localisation.objects.size() << " (" << r.localisation.in_view << " in view, "
-      << r.localisation.missing_in_view.size() << " of them missing)\n";
-    for (const auto& l : r.localisation.objects)
-      o << "    " << l.name << ": "
-        << (l.found ? fmt(l.horizontal_error, " m", 2) + " (" + std::to_string(l.voxels) + " voxels)"
-                   : l.in_view ? "MISSING" : "MISSING (never in view)") << "\n";
+  o << "  phantom rate         " << pct(c.phantom_rate) << "  (" << c.phantom << " phantom of " << c.occupied - c.buried
+    << " occupied outside buried)\n";
+  o << "  surface precision    " << fmt(c.surface_precision) << "  (" << c.surface << " surface, " << c.near << " near, "
+    << c.phantom << " phantom, " << c.buried << " buried)\n";
+  o << "  buried fraction      " << pct(c.buried_fraction) << "\n";
+  o << "  recall               " << fmt(r.recall.recall) << "  (" << r.recall.hits << " of " << r.recall.surface_voxels
+    << " surface voxels in line of sight of " << r.frames << " frames; " << r.recall.surface_voxels_in_fov << " in view)\n";
+  o << "  objects              " << L.in_view << " expected, " << L.missing_in_view.size() << " missed, "
+    << L.false_objects.size() << " false (" << L.segments << " segments)\n";
+  for (const auto& l : L.objects) {
+    o << "    " << l.name << ": ";
+    if (!l.found)
+      o << (l.in_view ? "MISSED" : "not found (never in line of sight)");
+    else if (l.structure)
+      o << "found (structure, " << l.voxels << " voxels)";
+    else if (l.vertical_axis)
+      o << fmt(l.horizontal_error, " m", 2) << " horizontal (" << l.voxels << " voxels)";
+    else
+      o << fmt(l.position_error, " m", 2) << " (" << l.voxels << " voxels)";
+    if (l.found) o << ", top " << fmt(l.map_top - l.true_top, " m", 2) << " vs truth";
+    o << "\n";
   }
-  if (!r.vertical_extent.empty()) {
-    o << "  vertical extent      (map − truth: bottom / top / extent)\n";
-    for (const auto& e : r.vertical_extent)
-      o << "    " << e.name << ": "
-        << (e.found ? fmt(e.bottom_error, " m", 2) + " / " + fmt(e.top_error, " m", 2) + " / " + fmt(e.extent_error, " m", 2)
-                    : "MISSING")
-        << "\n";
-  }
+  if (L.found)
+    o << "  localisation         pylons/piles mean " << fmt(L.mean_error, " m", 2) << ", max " << fmt(L.max_error, " m", 2)
+      << "; other objects mean " << fmt(L.mean_position_error, " m", 2) << "\n";
+  o << "  solid-inclusive      precision counting solids as correct " << fmt(r.solid_inclusive.precision_solids_correct)
+    << ", F1 " << fmt(r.solid_inclusive.f1_solids_correct) << " (not a headline figure)\n";
+  o << "  PR-curve area        " << fmt(r.pr_curve.area) << "  (surface precision; recall span " << fmt(r.pr_curve.recall_min)
+    << " … " << fmt(r.pr_curve.recall_max) << ")\n";
   if (!r.open_water.empty()) {
     o << "  open water           " << r.open_water_occupied << " occupied of " << r.open_water_observed << " observed ("
       << pct(r.open_water_fraction) << ")\n";

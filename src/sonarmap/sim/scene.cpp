@@ -487,6 +487,12 @@ RayHit makeHit(double t, float ngx, float ngy, float ngz, const Vec3& dir, int o
 }
 }  // namespace
 
+std::optional<double> Scene::firstHit(const Vec3& origin, const Vec3& direction, double t_max) const {
+  const auto hit = intersect(origin, direction, 0.0, t_max);
+  if (!hit) return std::nullopt;
+  return hit->distance;
+}
+
 std::optional<RayHit> Scene::intersect(const Vec3& origin, const Vec3& direction, double t_min, double t_max) const {
   if (!rt_) throw std::logic_error("Scene::intersect: call commit() first");
   const double len = direction.norm();
@@ -644,11 +650,16 @@ std::vector<Vec3> Scene::sampleSurfaces(double spacing, const AlignedBox& region
         if (!(height > 0)) continue;
         const Vec3 ey = hv / height;
         const double cx = (c - a).dot(ex);  // apex position along the base
-        for (double y = 0.5 * spacing; y < height; y += spacing) {
+        // Rows and columns at most `spacing` apart, at least one of each: a facet narrower than the
+        // spacing (a pylon's 32 facets at coarse spacing) still gets its line of samples.
+        const int rows = std::max(1, static_cast<int>(std::ceil(height / spacing)));
+        for (int iy = 0; iy < rows; ++iy) {
+          const double y = (iy + 0.5) * height / rows;
           // The triangle's cross-section at height y spans [y·cx/H, L − y·(L − cx)/H].
           const double x0 = y * cx / height, x1 = base - y * (base - cx) / height;
-          for (double x = 0.5 * spacing + std::floor(x0 / spacing) * spacing; x < x1; x += spacing) {
-            if (x < x0) continue;
+          const int cols = std::max(1, static_cast<int>(std::ceil((x1 - x0) / spacing)));
+          for (int ix = 0; ix < cols; ++ix) {
+            const double x = x0 + (ix + 0.5) * (x1 - x0) / cols;
             Vec3 p = a + x * ex + y * ey;
             // Put facet samples back on the analytic surface.
             if (prim.type == Primitive::Type::kSphere) {

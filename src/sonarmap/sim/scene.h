@@ -166,6 +166,8 @@ class Scene final : public eval::GroundTruthGeometry {
   // One entry per named object. reference: the object's `reference` if given; for an object made
   // of vertical cylinders (a pylon) the axis point at floor height; otherwise its bounding-box centre.
   std::vector<eval::GroundTruthObject> objects() const override;
+  // The ray caster's first hit (intersect); the scene must be committed.
+  std::optional<double> firstHit(const Vec3& origin, const Vec3& direction, double t_max) const override;
 
  private:
   struct Embree;
