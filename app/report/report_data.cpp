@@ -83,35 +83,38 @@ const json* findKey(const json& j, const std::string& key) {
   return nullptr;
 }
 
+// evaluation.json of `sonarmap evaluate` (src/sonarmap/eval/report.cpp): its "headline" block in the
+// order docs/evaluation.md defines, the PR curve and the truth-free object localisation.
 json quality(const json& evaluation) {
   static const std::vector<std::pair<std::string, std::string>> kHeadline = {
-      {"surface precision", "surface_precision"}, {"phantom rate", "phantom_rate"},
-      {"buried fraction", "buried_fraction"},     {"recall (line of sight)", "line_of_sight_recall"},
-      {"recall", "recall"},                       {"F1", "f1"},
-      {"occupied voxels", "occupied"},            {"frames", "frames"}};
+      {"phantom rate (phantom ÷ (occupied − buried))", "phantom_rate"},
+      {"surface precision (surface ÷ occupied)", "surface_precision"},
+      {"buried fraction", "buried_fraction"},
+      {"recall (surface in line of sight)", "recall"},
+      {"objects expected (in line of sight)", "objects_expected"},
+      {"objects missed", "objects_missed"},
+      {"false objects", "false_objects"},
+      {"pylon mean horizontal error (m)", "pylon_mean_error_m"}};
   json q;
   q["evaluation"] = evaluation;
   json headline = json::array();
+  const json head = evaluation.value("headline", json::object());
   for (const auto& [label, key] : kHeadline)
-    if (const json* v = findKey(evaluation, key); v && (v->is_number() || v->is_null()))
-      headline.push_back({{"label", label}, {"value", *v}});
+    if (head.contains(key)) headline.push_back({{"label", label}, {"value", head[key]}});
+  if (evaluation.contains("frames")) headline.push_back({{"label", "frames evaluated"}, {"value", evaluation["frames"]}});
+  if (evaluation.contains("voxel_size_m")) headline.push_back({{"label", "voxel size (m)"}, {"value", evaluation["voxel_size_m"]}});
   q["headline"] = headline;
   json curve = json::array();
-  for (const char* key : {"precision_recall", "precision_recall_curve", "pr_curve"})
-    if (const json* c = findKey(evaluation, key); c && c->is_array()) {
-      for (const auto& p : *c)
-        if (p.is_object() && p.contains("precision") && p.contains("recall") && p["precision"].is_number() &&
-            p["recall"].is_number())
-          curve.push_back({{"precision", p["precision"]}, {"recall", p["recall"]}});
-      break;
-    }
+  for (const auto& p : evaluation.value("/pr_curve/points"_json_pointer, json::array()))
+    if (p.value("precision", json()).is_number() && p.value("recall", json()).is_number())
+      curve.push_back({{"precision", p["precision"]}, {"recall", p["recall"]}});
   q["precision_recall"] = curve;
   json objects = json::array();
-  if (const json* o = findKey(evaluation, "objects"); o && o->is_array())
-    for (const auto& obj : *o)
-      if (obj.is_object() && obj.contains("name"))
-        objects.push_back({{"name", obj["name"]}, {"found", obj.value("found", false)},
-                           {"error_m", obj.contains("error_m") ? obj["error_m"] : json(nullptr)}});
+  for (const auto& o : evaluation.value("/localisation/objects"_json_pointer, json::array())) {
+    if (!o.value("in_view", true)) continue;  // only objects some frame saw are expected
+    objects.push_back({{"name", o.value("name", std::string("?"))}, {"found", o.value("found", false)},
+                       {"error_m", o.value("horizontal_error_m", json())}});
+  }
   q["objects"] = objects;
   return q;
 }

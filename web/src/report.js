@@ -57,7 +57,7 @@ function qualitySection(d) {
                          'Precision–recall over the occupancy threshold', 'recall', 'precision'));
   if (q.objects && q.objects.length)
     parts.push(h('h3', {}, 'Objects'),
-               table(q.objects.map((o) => [o.name, o.found ? `found, error ${format(o.error_m)} m` : 'missed'])));
+               table(q.objects.map((o) => [o.name, o.found ? `found, horizontal error ${format(o.error_m)} m` : 'missed'])));
   parts.push(details('Full evaluation', q.evaluation));
   return section('quality', 'Map quality', ...parts);
 }
