@@ -130,6 +130,8 @@ TEST(TensorIntegrator, MatchesReferenceOnRandomConfigurations) {
       const FrameStats b = integrateReference(sc.config, ref, sc.sonar, pose, image);
       EXPECT_EQ(a.voxels_updated, b.voxels_updated);
       EXPECT_EQ(a.blocks_touched, b.blocks_touched);
+      EXPECT_EQ(a.touched_blocks, b.touched_blocks);  // the same blocks, in the same order
+      EXPECT_EQ(a.touched_blocks.size(), a.blocks_touched);
       EXPECT_EQ(a.returns, b.returns);
       EXPECT_GT(a.voxels_updated, 0u);
     }

@@ -9,6 +9,7 @@
 #include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <tuple>
 #include <unordered_set>
 #include <vector>
 
@@ -596,10 +597,11 @@ FrameStats TensorIntegrator::integrate(map::OccupancyMap& map, const SonarDescri
       counts[i] = count;
     }
   });
-  for (std::uint64_t c : counts) {
-    stats.voxels_updated += c;
-    stats.blocks_touched += c > 0;
+  for (size_t i = 0; i < counts.size(); ++i) {
+    stats.voxels_updated += counts[i];
+    if (counts[i] > 0) stats.touched_blocks.push_back(candidates[i]);  // candidates run z, y, x
   }
+  stats.blocks_touched = stats.touched_blocks.size();
   const auto t2 = Clock::now();
   stats.allocate_s = seconds(t0, t1);
   stats.update_s = seconds(t1, t2);
@@ -632,7 +634,11 @@ FrameStats integrateReference(const TensorIntegratorConfig& config, map::Occupan
         ++stats.voxels_updated;
         touched.insert(layer.voxelToBlock(v));
       }
-  stats.blocks_touched = touched.size();
+  stats.touched_blocks.assign(touched.begin(), touched.end());
+  std::sort(stats.touched_blocks.begin(), stats.touched_blocks.end(), [](const map::Index3& a, const map::Index3& b) {
+    return std::tie(a.z(), a.y(), a.x()) < std::tie(b.z(), b.y(), b.x());
+  });
+  stats.blocks_touched = stats.touched_blocks.size();
   stats.update_s = seconds(t0, Clock::now());
   return stats;
 }

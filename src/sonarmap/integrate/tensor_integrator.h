@@ -72,6 +72,9 @@ struct FrameStats {
   std::uint64_t returns = 0;         // non-zero pixels of the preprocessed image
   std::uint64_t blocks_touched = 0;  // blocks with at least one voxel centre in the FOV
   std::uint64_t voxels_updated = 0;  // voxels whose centre is in the FOV (each updated once)
+  // Those blocks' indices, in (z, y, x) lexicographic order: the only blocks whose voxels this frame
+  // changed, so consumers (the incremental ESDF, change notifications) need not scan the map.
+  std::vector<map::Index3> touched_blocks;
 };
 
 class TensorIntegrator {
