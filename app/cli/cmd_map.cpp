@@ -1,10 +1,15 @@
 // sonarmap map: a dataset directory (SPEC §8) in, an occupancy map and its exports out.
 #include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 
 #include "command.h"
+#include "esdf_options.h"
+#include "sonarmap/io/esdf_file.h"
 #include "sonarmap/io/config.h"
 #include "sonarmap/io/dataset.h"
 #include "sonarmap/io/map_file.h"
@@ -15,7 +20,28 @@ namespace {
 
 struct MapCommand {
   std::string dataset, output, config, format = "vdb";
-  bool quiet = false, voxels_csv = false, no_voxels_csv = false;
+  bool quiet = false, voxels_csv = false, no_voxels_csv = false, esdf = false;
+  EsdfOptions esdf_options;
+};
+
+// `map --esdf`: the ESDF kept up to date after every frame (shared map), written as OUT/esdf.vdb.
+struct IncrementalEsdf {
+  esdf::EsdfConfig config;
+  std::optional<esdf::EsdfMap> field;
+  std::optional<Vec3> last_position;
+  std::vector<double> frame_s;
+  bool incremental = true;  // false with per-sensor layers: one batch run on the fused map at the end
+
+  void onFrame(const map::OccupancyMap& updated, const io::FrameRecord& frame, const Pose& world_from_robot) {
+    if (!incremental) return;
+    const auto t0 = std::chrono::steady_clock::now();
+    if (!field) field.emplace(updated, config);
+    const Vec3 p = world_from_robot.position();
+    field->addTrackSegment(last_position.value_or(p), p);
+    last_position = p;
+    field->update(frame.stats.touched_blocks, p);
+    frame_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
 };
 
 void drawProgress(size_t done, size_t total) {
@@ -32,18 +58,45 @@ int run(const MapCommand& c) {
   const io::MappingConfig config = c.config.empty() ? io::MappingConfig{} : io::loadMappingConfig(c.config);
   const io::Dataset dataset = io::readDataset(c.dataset);
   const bool bar = !c.quiet && ::isatty(STDERR_FILENO);
-  const io::MappingResult result = io::runMapping(dataset, config, bar ? io::ProgressCallback(drawProgress) : io::ProgressCallback());
+  IncrementalEsdf esdf;
+  io::FrameCallback on_frame;
+  if (c.esdf) {
+    esdf.config = c.esdf_options.resolved();
+    esdf.incremental = config.fusion == integrate::FusionMode::kSharedMap;
+    on_frame = [&esdf](const map::OccupancyMap& m, const io::FrameRecord& f, const Pose& pose) { esdf.onFrame(m, f, pose); };
+  }
+  const io::MappingResult result =
+      io::runMapping(dataset, config, bar ? io::ProgressCallback(drawProgress) : io::ProgressCallback(), on_frame);
+  if (c.esdf) {
+    if (!esdf.field) {  // per-sensor layers (or no frames): batch on the fused map
+      esdf.field.emplace(result.map, esdf.config);
+      addTrack(*esdf.field, result.track);
+      esdf.field->rebuild();
+    }
+    esdf.field->rebind(result.map);  // the live map was the integrator's; the result holds its copy
+    esdf.field->flushPending();      // blocks left behind by --local-radius
+  }
   io::writeMappingOutputs(result, dataset, config, c.output, {.voxels_csv = c.voxels_csv});
+  if (c.esdf) {
+    io::saveEsdf(*esdf.field, c.output + "/esdf.vdb");
+    std::vector<double> t = esdf.frame_s;
+    std::sort(t.begin(), t.end());
+    if (!t.empty())
+      std::cout << "ESDF updated after every frame: median " << 1e3 * t[t.size() / 2] << " ms, worst " << 1e3 * t.back()
+                << " ms per frame → " << c.output << "/esdf.vdb\n";
+    else
+      std::cout << "ESDF (batch on the fused map) → " << c.output << "/esdf.vdb\n";
+  }
   const io::MapSummary s = io::summarizeMap(result.map);
   std::cout << result.frames.size() << " frames in " << result.total_s << " s ("
             << (result.frames.empty() ? 0.0 : result.total_s / static_cast<double>(result.frames.size())) << " s/frame): "
             << s.observed << " observed voxels, " << s.occupied << " occupied, " << s.blocks << " blocks → " << c.output
-            << (c.voxels_csv ? "/{map.vdb, occupied.ply, voxels.csv, run.json}\n" : "/{map.vdb, occupied.ply, run.json}\n");
+            << (c.voxels_csv ? "/{map.vdb, occupied.ply, track.csv, voxels.csv, run.json}\n" : "/{map.vdb, occupied.ply, track.csv, run.json}\n");
   return 0;
 }
 
 const bool registered = registerCommand(
-    "map", "Build an occupancy map from a dataset directory (writes map.vdb, occupied.ply, run.json; voxels.csv on request)",
+    "map", "Build an occupancy map from a dataset directory (writes map.vdb, occupied.ply, track.csv, run.json; voxels.csv on request)",
     [](CLI::App& sub) -> std::function<int()> {
       auto c = std::make_shared<MapCommand>();
       sub.add_option("dataset", c->dataset, "Dataset directory (dataset.yaml, poses.csv, frames.csv, images/)")->required();
@@ -56,6 +109,9 @@ const bool registered = registerCommand(
                    "voxels.csv left by an earlier run is removed");
       sub.add_flag("--no-voxels-csv", c->no_voxels_csv, "The default (no voxels.csv); accepted for older scripts")
           ->excludes("--voxels-csv");
+      sub.add_flag("--esdf", c->esdf,
+                   "Keep the ESDF up to date after every frame (incrementally; with per-sensor layers once at the end) and write OUT/esdf.vdb");
+      c->esdf_options.add(sub, false);
       return [c] { return run(*c); };
     });
 

@@ -7,6 +7,7 @@
 #include "sonarmap/integrate/multi_sensor.h"
 #include "sonarmap/io/atomic_file.h"
 #include "sonarmap/io/csv.h"
+#include "sonarmap/io/esdf_file.h"
 #include "sonarmap/io/map_export.h"
 #include "sonarmap/io/map_file.h"
 #include "sonarmap/io/png_image.h"
@@ -29,7 +30,8 @@ std::vector<int> frameLines(const Dataset& dataset) {
 
 }  // namespace
 
-MappingResult runMapping(const Dataset& dataset, const MappingConfig& config, const ProgressCallback& progress) {
+MappingResult runMapping(const Dataset& dataset, const MappingConfig& config, const ProgressCallback& progress,
+                         const FrameCallback& on_frame) {
   config.validate();
   const auto t_start = Clock::now();
   std::vector<integrate::SensorSetup> setups;
@@ -38,7 +40,7 @@ MappingResult runMapping(const Dataset& dataset, const MappingConfig& config, co
   integrate::MultiSensorIntegrator integrator({config.fusion, config.map}, setups);
   const std::vector<int> lines = frameLines(dataset);
   const std::string frames_path = dataset.directory + "/" + dataset.frames_file;
-  MappingResult result{map::OccupancyMap(config.map), {}, 0.0};
+  MappingResult result{map::OccupancyMap(config.map), {}, 0.0, {}};
   result.frames.reserve(dataset.frames.size());
   for (size_t i = 0; i < dataset.frames.size(); ++i) {
     const FrameEntry& f = dataset.frames[i];
@@ -70,6 +72,10 @@ MappingResult runMapping(const Dataset& dataset, const MappingConfig& config, co
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error(where + ": " + e.what());
     }
+    if (result.track.empty() || result.track.back() != world_from_robot.position()) result.track.push_back(world_from_robot.position());
+    if (on_frame)
+      on_frame(config.fusion == integrate::FusionMode::kSharedMap ? integrator.sharedMap() : integrator.layer(sensor), record,
+               world_from_robot);
     result.frames.push_back(std::move(record));
     if (progress) progress(i + 1, dataset.frames.size());
   }
@@ -132,6 +138,7 @@ void writeMappingOutputs(const MappingResult& result, const Dataset& dataset, co
   const nlohmann::json report = mappingReport(result, dataset, config);  // before any file is written
   saveMap(result.map, out_dir + "/map.vdb");
   exportPly(result.map, out_dir + "/occupied.ply");
+  writeTrackCsv(result.track, out_dir + "/track.csv");
   const std::string csv = out_dir + "/voxels.csv";
   if (options.voxels_csv) {
     exportCsv(result.map, csv);

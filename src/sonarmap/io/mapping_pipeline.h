@@ -32,12 +32,17 @@ struct MappingResult {
   map::OccupancyMap map;  // the shared map, or the fused layers
   std::vector<FrameRecord> frames;
   double total_s = 0.0;
+  std::vector<Vec3> track;  // vehicle position at every frame time (consecutive repeats dropped), world m
 };
 
 // done = frames integrated so far, total = frames in the dataset.
 using ProgressCallback = std::function<void(size_t done, size_t total)>;
+// After each integrated frame: the map that frame updated (the shared map, or the sensor's layer
+// with per_sensor_layers), the frame's stats and the vehicle pose. For incremental consumers (ESDF).
+using FrameCallback = std::function<void(const map::OccupancyMap& updated, const FrameRecord& frame, const Pose& world_from_robot)>;
 
-MappingResult runMapping(const Dataset& dataset, const MappingConfig& config, const ProgressCallback& progress = {});
+MappingResult runMapping(const Dataset& dataset, const MappingConfig& config, const ProgressCallback& progress = {},
+                         const FrameCallback& on_frame = {});
 
 // run.json: dataset, frame count, per-frame times by stage, totals and means, map counts, every
 // parameter used (the config, and the σ each sensor's model resolved to), software version.
@@ -50,7 +55,8 @@ struct MappingOutputOptions {
   bool voxels_csv = false;
 };
 
-// Writes OUT/map.vdb, OUT/occupied.ply, OUT/voxels.csv (when options ask for it) and OUT/run.json
+// Writes OUT/map.vdb, OUT/occupied.ply, OUT/track.csv (the vehicle track, for `sonarmap esdf` and
+// `sonarmap plan`), OUT/voxels.csv (when options ask for it) and OUT/run.json
 // (directory created if needed), each atomically.
 void writeMappingOutputs(const MappingResult& result, const Dataset& dataset, const MappingConfig& config,
                          const std::string& out_dir, const MappingOutputOptions& options = {});

@@ -1,0 +1,153 @@
+#pragma once
+// A signed Euclidean distance field (ESDF) over an occupancy map, on the same block hashing.
+//
+// Classes. Every voxel is an obstacle or not:
+//   * occupied (log-odds ≥ τ_log, OccupancyMap::classify) → obstacle;
+//   * unknown (never observed, or between the thresholds, and every voxel outside the allocated
+//     blocks) → obstacle when `unknown_is_occupied` (the default: a vehicle never plans through water
+//     nobody saw), free otherwise;
+//   * free → free;
+//   * any voxel within `track_radius` of the vehicle's track (addTrackSegment) → free, whatever the
+//     map says: the vehicle was there. This is Voxblox's clear_sphere_radius; it also frees the
+//     sonar's blind zone (range_min) around the vehicle.
+//
+// Distances: with D the distance between the voxel's centre and the nearest voxel centre of the
+// other class (its parent), a free voxel holds +(D − ½ voxel) and an obstacle voxel −(D − ½ voxel):
+// the distance to the boundary between the two classes, zero half-way between a free and an
+// obstacle voxel (Voxblox's convention), so the true distance to a surface that cuts the obstacle
+// voxels is within about half a voxel diagonal of the value. Up to `max_distance`; beyond it
+// ±max_distance and no parent.
+//
+// Algorithm: full Euclidean distances by parent propagation (each voxel keeps the offset to its
+// nearest voxel of the other class; a neighbour inherits that parent when it is nearer than its
+// own), over the 26-neighbourhood, as in FIESTA (Han et al. 2019). Voxblox instead propagates
+// distances along the grid (quasi-Euclidean, up to 8 % wrong). Incremental updates (update()) start
+// only from voxels whose class changed: a raise wave clears the voxels whose parent changed class,
+// then a lower wave re-propagates from the valid voxels around the cleared region and from the new
+// boundary. The batch mode (rebuild()) seeds every boundary voxel instead.
+//
+// Not thread-safe; queries are const and may run concurrently with each other.
+#include <cstdint>
+#include <deque>
+#include <limits>
+#include <optional>
+#include <unordered_set>
+#include <vector>
+
+#include "sonarmap/map/block_layer.h"
+#include "sonarmap/map/occupancy_map.h"
+
+namespace sonarmap::esdf {
+
+using map::Index3;
+
+struct EsdfConfig {
+  // m; distances are computed up to this (beyond: ±max_distance). 5 m covers the clearance a
+  // vehicle of 0.5 m needs plus room for planning cost terms, and bounds every wave.
+  double max_distance = 5.0;
+  // Unknown space (never observed, or neither occupied nor free) counts as an obstacle: an
+  // underwater vehicle must not plan through water nobody saw (mav_voxblox_planning is optimistic).
+  bool unknown_is_occupied = true;
+  // m; voxels within this of the vehicle's track are free. 1 m = a 0.5 m vehicle plus a 0.2 m
+  // planning margin plus a few voxels, so the vehicle's own track is a valid planning state even where
+  // the sonars never looked (above and below a horizontal sonar's fan, its blind zone).
+  double track_radius = 1.0;
+  // m; > 0: update() only processes changed blocks whose centre lies within this distance of the
+  // vehicle (the others wait until the vehicle comes near or rebuild() runs), as Fast-Planner keeps
+  // its ESDF only around the vehicle. 0 = everywhere.
+  double local_radius = 0.0;
+
+  void validate() const;  // throws std::invalid_argument naming the field ("esdf.max_distance_m: …")
+};
+
+// 12 bytes per voxel.
+struct EsdfVoxel {
+  static constexpr std::int32_t kNone = std::numeric_limits<std::int32_t>::max();
+  std::int32_t dist2 = kNone;             // squared distance to the parent, voxels²; kNone: none within max
+  std::int16_t parent[3] = {0, 0, 0};     // parent − this voxel, voxels (valid when dist2 != kNone)
+  std::uint8_t obstacle = 0;              // the class the field was computed for (1 = obstacle)
+  std::uint8_t on_track = 0;              // 1: within track_radius of the vehicle's track
+};
+static_assert(sizeof(EsdfVoxel) == 12);
+
+struct EsdfUpdateStats {
+  std::uint64_t blocks_checked = 0;    // blocks whose classes were compared
+  std::uint64_t blocks_deferred = 0;   // changed blocks left for later (local_radius)
+  std::uint64_t changed_voxels = 0;    // voxels whose class changed (or that were newly allocated)
+  std::uint64_t raised_voxels = 0;     // voxels cleared by the raise wave (changed ones included)
+  std::uint64_t lowered_voxels = 0;    // voxel updates by the lower wave
+};
+
+class EsdfMap {
+ public:
+  // The occupancy map must outlive the ESDF; the ESDF reads it in rebuild() and update().
+  EsdfMap(const map::OccupancyMap& occupancy, const EsdfConfig& config = {});
+
+  const EsdfConfig& config() const { return config_; }
+  const map::BlockLayer<EsdfVoxel>& layer() const { return layer_; }
+  const map::OccupancyMap& occupancy() const { return *occupancy_; }
+  // Reads `occupancy` from now on (e.g. a copy of the map the field was built on); same voxel and
+  // block size, else std::invalid_argument.
+  void rebind(const map::OccupancyMap& occupancy);
+  // Within track_radius of the vehicle's track (free whatever the map says)?
+  bool onTrack(const Index3& voxel) const {
+    const EsdfVoxel* v = layer_.findVoxel(voxel);
+    return v && v->on_track;
+  }
+  double voxelSize() const { return layer_.voxelSize(); }
+
+  // Marks the voxels within track_radius of the segment a–b (world, m) as track; their blocks are
+  // rechecked by the next update() or rebuild().
+  void addTrackSegment(const Vec3& a, const Vec3& b);
+
+  // Batch: every allocated block of the occupancy map (and every track block) from scratch.
+  EsdfUpdateStats rebuild();
+  // Incremental: rechecks `touched_blocks` (e.g. integrate::FrameStats::touched_blocks) plus the
+  // track's blocks and any blocks deferred earlier. `vehicle` is needed when local_radius > 0.
+  EsdfUpdateStats update(const std::vector<Index3>& touched_blocks, const std::optional<Vec3>& vehicle = std::nullopt);
+
+  // Processes every pending block, wherever the vehicle is (e.g. before writing the field).
+  EsdfUpdateStats flushPending();
+
+  // The voxel's class for the current occupancy map and track (what the field should be built for).
+  bool isObstacle(const Index3& voxel) const;
+
+  // Signed distance (m) of the voxel containing p: ±max_distance where nothing is within range;
+  // outside the allocated blocks the unknown class's extreme (−max_distance when unknown is occupied).
+  double distance(const Vec3& p) const { return distance(layer_.pointToVoxel(p)); }
+  double distance(const Index3& voxel) const;
+  // Trilinear interpolation of the voxel-centre distances (continuous, for sampling along paths).
+  double interpolatedDistance(const Vec3& p) const;
+  // Gradient of the interpolated field by central differences over one voxel (m/m): points away
+  // from the nearest obstacle in free space.
+  Vec3 gradient(const Vec3& p) const;
+  // The nearest voxel of the other class (its index), if within max_distance.
+  std::optional<Index3> parent(const Index3& voxel) const;
+
+  std::size_t pendingBlocks() const { return dirty_.size(); }
+
+ private:
+  using Block = map::Block<EsdfVoxel>;
+  struct QueueItem {
+    Block* block;
+    std::uint32_t local;  // linear index in the block
+    Index3 voxel;
+  };
+
+  bool classOf(const Index3& voxel, const EsdfVoxel* stored) const;
+  bool virtualClass() const { return config_.unknown_is_occupied; }
+  EsdfUpdateStats process(bool everywhere, const std::optional<Vec3>& vehicle);
+  void propagate(std::vector<QueueItem>& changed, EsdfUpdateStats& stats);
+  void seed(const QueueItem& item);
+  bool classAt(const Index3& voxel) const;  // the stored class; unallocated → the virtual class
+
+  const map::OccupancyMap* occupancy_;
+  EsdfConfig config_;
+  map::BlockLayer<EsdfVoxel> layer_;
+  std::int32_t max_dist2_ = 0;
+  std::unordered_set<Index3, map::Index3Hash> dirty_;  // blocks to recheck
+  std::unordered_set<Index3, map::Index3Hash> fresh_;  // allocated for the track, never computed
+  std::deque<QueueItem> lower_;
+};
+
+}  // namespace sonarmap::esdf

@@ -1,0 +1,393 @@
+// The ESDF against independent references: a brute-force EDT over every voxel of random maps
+// (batch and incremental, obstacles appearing and disappearing, both unknown settings, the track),
+// closed-form distances to a sphere and a plane, and the direction of the gradient.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "sonarmap/esdf/esdf_map.h"
+
+namespace sonarmap {
+namespace {
+
+using esdf::EsdfConfig;
+using esdf::EsdfMap;
+using map::Index3;
+
+enum class Cls { kOccupied, kFree, kUnknown };
+
+void setVoxel(map::OccupancyMap& m, const Index3& v, Cls c) {
+  map::OccupancyVoxel& x = m.layer().allocateVoxel(v);
+  switch (c) {
+    case Cls::kOccupied: x = {4.0f, 3}; break;
+    case Cls::kFree: x = {-4.0f, 3}; break;
+    case Cls::kUnknown: x = {0.0f, 0}; break;
+  }
+}
+
+// A dense box of voxel classes with a margin, for the brute force. Voxels outside the occupancy
+// map's blocks are unknown; the track (segments, radius) is free.
+struct Reference {
+  Index3 lo, hi;  // inclusive voxel box covered (map box ± margin)
+  std::vector<char> obstacle;
+  double voxel = 1;
+
+  char& at(const Index3& v) {
+    const Index3 d = hi - lo + Index3::Ones();
+    return obstacle[static_cast<size_t>(((v.z() - lo.z()) * d.y() + (v.y() - lo.y())) * d.x() + (v.x() - lo.x()))];
+  }
+
+  Reference(const map::OccupancyMap& m, const EsdfConfig& cfg, const std::vector<std::pair<Vec3, Vec3>>& track, int margin) {
+    voxel = m.config().voxel_size;
+    const auto& layer = m.layer();
+    lo = Index3::Constant(std::numeric_limits<std::int64_t>::max());
+    hi = Index3::Constant(std::numeric_limits<std::int64_t>::min());
+    auto extend = [&](const Index3& v) {
+      lo = lo.cwiseMin(v);
+      hi = hi.cwiseMax(v);
+    };
+    for (const auto& [bi, b] : layer.blocks()) {
+      extend(layer.blockOrigin(bi));
+      extend(layer.blockOrigin(bi) + Index3::Constant(layer.blockSize() - 1));
+    }
+    for (const auto& [a, b] : track) {
+      extend(layer.pointToVoxel(a.cwiseMin(b).array() - cfg.track_radius));
+      extend(layer.pointToVoxel(a.cwiseMax(b).array() + cfg.track_radius));
+    }
+    lo.array() -= margin;
+    hi.array() += margin;
+    const Index3 d = hi - lo + Index3::Ones();
+    obstacle.assign(static_cast<size_t>(d.prod()), 0);
+    for (std::int64_t z = lo.z(); z <= hi.z(); ++z)
+      for (std::int64_t y = lo.y(); y <= hi.y(); ++y)
+        for (std::int64_t x = lo.x(); x <= hi.x(); ++x) {
+          const Index3 v(x, y, z);
+          const map::OccupancyVoxel* o = layer.findVoxel(v);
+          bool obs = cfg.unknown_is_occupied;
+          if (o && o->observations > 0 && o->log_odds >= m.occupiedLogOdds()) obs = true;
+          if (o && o->observations > 0 && o->log_odds <= -m.occupiedLogOdds()) obs = false;
+          const Vec3 c = layer.voxelCentre(v);
+          for (const auto& [a, b] : track) {
+            const Vec3 ab = b - a;
+            const double t = ab.squaredNorm() > 0 ? std::clamp((c - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+            if ((c - (a + t * ab)).norm() <= cfg.track_radius) obs = false;
+          }
+          at(v) = obs;
+        }
+  }
+
+  // Signed brute-force distance: ± the distance D to the nearest voxel centre of the other class,
+  // less half a voxel; ±max where there is none within max.
+  double distance(const Index3& v, double max_distance) {
+    const bool cls = at(v);
+    const auto r = static_cast<std::int64_t>(std::ceil(max_distance / voxel));
+    double best2 = std::numeric_limits<double>::infinity();
+    for (std::int64_t z = v.z() - r; z <= v.z() + r; ++z)
+      for (std::int64_t y = v.y() - r; y <= v.y() + r; ++y)
+        for (std::int64_t x = v.x() - r; x <= v.x() + r; ++x) {
+          const Index3 u(x, y, z);
+          if ((u.array() < lo.array()).any() || (u.array() > hi.array()).any()) continue;
+          if (static_cast<bool>(at(u)) == cls) continue;
+          best2 = std::min(best2, static_cast<double>((u - v).squaredNorm()));
+        }
+    // The ESDF's convention: the distance to the class boundary, D − ½ voxel.
+    const double d = best2 * voxel * voxel <= max_distance * max_distance ? (std::sqrt(best2) - 0.5) * voxel : max_distance;
+    return cls ? -d : d;
+  }
+};
+
+// The tolerance: 1 % of the true distance plus half a voxel diagonal.
+double tolerance(double truth, double voxel) { return 0.01 * std::abs(truth) + 0.5 * std::sqrt(3.0) * voxel; }
+
+struct Comparison {
+  size_t voxels = 0, exact = 0;
+  double max_error = 0;
+};
+
+Comparison compareWithBruteForce(const EsdfMap& e, const map::OccupancyMap& m, const std::vector<std::pair<Vec3, Vec3>>& track,
+                                 const std::string& what) {
+  const EsdfConfig& cfg = e.config();
+  const int margin = static_cast<int>(std::ceil(cfg.max_distance / m.config().voxel_size)) + 1;
+  Reference ref(m, cfg, track, margin);
+  Comparison c;
+  // Every occupancy block has its ESDF block.
+  for (const auto& [bi, b] : m.layer().blocks()) EXPECT_NE(e.layer().findBlock(bi), nullptr) << what;
+  e.layer().forEachVoxel([&](const Index3& v, const esdf::EsdfVoxel&) {
+    const double truth = ref.distance(v, cfg.max_distance);
+    const double got = e.distance(v);
+    const double err = std::abs(got - truth);
+    ++c.voxels;
+    c.exact += err < 1e-9;
+    c.max_error = std::max(c.max_error, err);
+    if (err > tolerance(truth, ref.voxel))
+      ADD_FAILURE() << what << ": voxel " << v.transpose() << " ESDF " << got << " brute force " << truth;
+    // The parent is a voxel of the other class at the stored distance.
+    if (const auto p = e.parent(v)) {
+      EXPECT_NE(static_cast<bool>(ref.at(*p)), static_cast<bool>(ref.at(v))) << what << " parent of " << v.transpose();
+      EXPECT_NEAR(std::abs(got), ((*p - v).cast<double>().norm() - 0.5) * ref.voxel, 1e-6);
+    }
+  });
+  EXPECT_GT(c.voxels, 0u);
+  return c;
+}
+
+Cls randomClass(std::mt19937& rng, double p_occupied, double p_unknown) {
+  const double u = std::uniform_real_distribution<double>(0, 1)(rng);
+  return u < p_occupied ? Cls::kOccupied : (u < p_occupied + p_unknown ? Cls::kUnknown : Cls::kFree);
+}
+
+// Fills a block with random classes: sparse obstacles (so that distances are long) and some unknown.
+void randomBlock(map::OccupancyMap& m, const Index3& bi, std::mt19937& rng, double p_occupied, double p_unknown) {
+  const int n = m.layer().blockSize();
+  const Index3 o = m.layer().blockOrigin(bi);
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) setVoxel(m, o + Index3(x, y, z), randomClass(rng, p_occupied, p_unknown));
+}
+
+map::OccupancyMapConfig smallMap() {
+  map::OccupancyMapConfig mc;
+  mc.voxel_size = 0.25;
+  mc.block_size = 8;
+  return mc;
+}
+
+class RandomMaps : public ::testing::TestWithParam<bool> {};
+
+TEST_P(RandomMaps, BatchEqualsBruteForce) {
+  for (int seed = 0; seed < 4; ++seed) {
+    std::mt19937 rng(100 + static_cast<unsigned>(seed));
+    map::OccupancyMap m(smallMap());
+    // 3 × 3 × 2 blocks with one hole (an unallocated block inside the map is unknown).
+    for (int z = 0; z < 2; ++z)
+      for (int y = 0; y < 3; ++y)
+        for (int x = 0; x < 3; ++x)
+          if (!(x == 1 && y == 1 && z == 0)) randomBlock(m, Index3(x, y, z), rng, 0.01 + 0.01 * seed, 0.05 * seed);
+    EsdfConfig cfg;
+    cfg.unknown_is_occupied = GetParam();
+    cfg.max_distance = 1.5;  // 6 voxels
+    cfg.track_radius = 0.6;
+    EsdfMap e(m, cfg);
+    const std::vector<std::pair<Vec3, Vec3>> track = {{Vec3(0.3, 0.4, 1.1), Vec3(5.5, 3.1, 2.9)}};
+    e.addTrackSegment(track[0].first, track[0].second);
+    e.rebuild();
+    const Comparison c = compareWithBruteForce(e, m, track, "seed " + std::to_string(seed));
+    RecordProperty("exact_fraction_seed" + std::to_string(seed), std::to_string(static_cast<double>(c.exact) / c.voxels));
+    EXPECT_GT(c.exact, c.voxels / 2) << "most voxels must be exact (max error " << c.max_error << ")";
+  }
+}
+
+TEST_P(RandomMaps, IncrementalEqualsBruteForceAsObstaclesAppearAndDisappear) {
+  std::mt19937 rng(7);
+  map::OccupancyMap m(smallMap());
+  EsdfConfig cfg;
+  cfg.unknown_is_occupied = GetParam();
+  cfg.max_distance = 1.5;
+  cfg.track_radius = 0.5;
+  EsdfMap e(m, cfg);
+  std::vector<std::pair<Vec3, Vec3>> track;
+  std::vector<Index3> blocks;
+  for (int z = 0; z < 2; ++z)
+    for (int y = 0; y < 3; ++y)
+      for (int x = 0; x < 4; ++x) blocks.emplace_back(x, y, z);
+  for (int frame = 0; frame < 12; ++frame) {
+    SCOPED_TRACE("frame " + std::to_string(frame));
+    std::vector<Index3> touched;
+    // A few blocks get new random contents (new blocks appear; old obstacles vanish or move)...
+    for (int k = 0; k < 3; ++k) {
+      const Index3 bi = blocks[std::uniform_int_distribution<size_t>(0, blocks.size() - 1)(rng)];
+      randomBlock(m, bi, rng, frame % 3 == 2 ? 0.0 : 0.03, 0.1);
+      touched.push_back(bi);
+    }
+    // ...and single voxels flip (a wall of occupied voxels is cleared in frame 6).
+    for (int k = 0; k < 20; ++k) {
+      const Index3 bi = blocks[std::uniform_int_distribution<size_t>(0, blocks.size() - 1)(rng)];
+      if (!m.layer().findBlock(bi)) continue;
+      const Index3 v = m.layer().blockOrigin(bi) + Index3(static_cast<std::int64_t>(rng() % 8), static_cast<std::int64_t>(rng() % 8),
+                                                          static_cast<std::int64_t>(rng() % 8));
+      setVoxel(m, v, randomClass(rng, 0.5, 0.2));
+      touched.push_back(bi);
+    }
+    if (frame == 3)
+      for (int y = 0; y < 24; ++y)
+        for (int z = 0; z < 16; ++z) {
+          setVoxel(m, Index3(12, y, z), Cls::kOccupied);
+          touched.push_back(m.layer().voxelToBlock(Index3(12, y, z)));
+        }
+    if (frame == 6)
+      for (int y = 0; y < 24; ++y)
+        for (int z = 0; z < 16; ++z) {
+          setVoxel(m, Index3(12, y, z), Cls::kFree);
+          touched.push_back(m.layer().voxelToBlock(Index3(12, y, z)));
+        }
+    if (frame == 4) {
+      track.push_back({Vec3(0.5, 0.5, 0.5), Vec3(7.5, 5.0, 3.5)});
+      e.addTrackSegment(track.back().first, track.back().second);
+    }
+    e.update(touched);
+    compareWithBruteForce(e, m, track, "incremental frame " + std::to_string(frame));
+  }
+  // The same final map in batch mode gives the same field to the tolerance (both are checked above
+  // against the brute force; here they are also compared with each other).
+  EsdfMap batch(m, cfg);
+  for (const auto& [a, b] : track) batch.addTrackSegment(a, b);
+  batch.rebuild();
+  batch.layer().forEachVoxel([&](const Index3& v, const esdf::EsdfVoxel&) {
+    EXPECT_NEAR(batch.distance(v), e.distance(v), tolerance(batch.distance(v), 0.25)) << v.transpose();
+  });
+}
+
+INSTANTIATE_TEST_SUITE_P(UnknownIsOccupied, RandomMaps, ::testing::Bool(),
+                         [](const auto& p) { return p.param ? std::string("UnknownOccupied") : std::string("UnknownFree"); });
+
+// A fully observed box of voxels: classes from a predicate on the voxel centre.
+template <class Inside>
+map::OccupancyMap observedBox(double voxel, const Vec3& lo, const Vec3& hi, Inside inside) {
+  map::OccupancyMapConfig mc;
+  mc.voxel_size = voxel;
+  mc.block_size = 8;
+  map::OccupancyMap m(mc);
+  const Index3 a = m.layer().pointToVoxel(lo), b = m.layer().pointToVoxel(hi);
+  for (std::int64_t z = a.z(); z <= b.z(); ++z)
+    for (std::int64_t y = a.y(); y <= b.y(); ++y)
+      for (std::int64_t x = a.x(); x <= b.x(); ++x) {
+        const Index3 v(x, y, z);
+        setVoxel(m, v, inside(m.layer().voxelCentre(v)) ? Cls::kOccupied : Cls::kFree);
+      }
+  return m;
+}
+
+TEST(Esdf, DistancesToASphereMatchTheClosedForm) {
+  const double radius = 0.8, voxel = 0.1;
+  const Vec3 centre(0.03, -0.02, 0.01);
+  const map::OccupancyMap m = observedBox(voxel, Vec3::Constant(-2.4), Vec3::Constant(2.4),
+                                          [&](const Vec3& c) { return (c - centre).norm() <= radius; });
+  EsdfConfig cfg;
+  cfg.unknown_is_occupied = false;  // the box's outside is not an obstacle
+  cfg.max_distance = 1.5;
+  EsdfMap e(m, cfg);
+  e.rebuild();
+  size_t checked = 0;
+  m.layer().forEachVoxel([&](const Index3& v, const map::OccupancyVoxel&) {
+    const Vec3 c = m.layer().voxelCentre(v);
+    const double truth = (c - centre).norm() - radius;  // signed distance to the sphere
+    if (std::abs(truth) > cfg.max_distance - 0.2 || (c.array().abs() > 2.2).any()) return;
+    EXPECT_NEAR(e.distance(v), truth, tolerance(truth, voxel)) << c.transpose();
+    ++checked;
+  });
+  EXPECT_GT(checked, 10000u);
+}
+
+TEST(Esdf, DistancesToAPlaneMatchTheClosedForm) {
+  const double voxel = 0.1, z0 = -0.43;
+  const map::OccupancyMap m = observedBox(voxel, Vec3(-1.6, -1.6, -2.0), Vec3(1.6, 1.6, 2.0), [&](const Vec3& c) { return c.z() < z0; });
+  EsdfConfig cfg;
+  cfg.unknown_is_occupied = false;
+  cfg.max_distance = 5.0;
+  EsdfMap e(m, cfg);
+  e.rebuild();
+  size_t checked = 0;
+  m.layer().forEachVoxel([&](const Index3& v, const map::OccupancyVoxel& o) {
+    if (o.observations == 0) return;  // the blocks reach beyond the box: the plane ends at the box
+    const Vec3 c = m.layer().voxelCentre(v);
+    const double truth = c.z() - z0;
+    // Near the box's sides and bottom the unobserved (here: free) space beyond them is nearer than the plane.
+    if (std::min(1.55 - std::max(std::abs(c.x()), std::abs(c.y())), c.z() + 1.95) < std::abs(truth) + voxel) return;
+    EXPECT_NEAR(e.distance(v), truth, tolerance(truth, voxel)) << c.transpose();
+    ++checked;
+  });
+  EXPECT_GT(checked, 5000u);
+}
+
+TEST(Esdf, GradientPointsAwayFromTheNearestObstacle) {
+  const double radius = 0.6, voxel = 0.1;
+  const Vec3 centre(0.0, 0.0, 0.0);
+  const map::OccupancyMap m = observedBox(voxel, Vec3::Constant(-2.4), Vec3::Constant(2.4),
+                                          [&](const Vec3& c) { return (c - centre).norm() <= radius; });
+  EsdfConfig cfg;
+  cfg.unknown_is_occupied = false;
+  cfg.max_distance = 3.0;
+  EsdfMap e(m, cfg);
+  e.rebuild();
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.6, 1.6);
+  int checked = 0;
+  while (checked < 500) {
+    const Vec3 p(u(rng), u(rng), u(rng));
+    const double r = (p - centre).norm();
+    if (r < radius + 3 * voxel || r > 1.6) continue;
+    const Vec3 g = e.gradient(p);
+    const Vec3 away = (p - centre) / r;
+    // The nearest obstacle voxel centre lies within about a voxel diagonal of the true nearest
+    // surface point, so the direction may be off by up to atan(diagonal / distance).
+    const double allowed = std::atan2(std::sqrt(3.0) * voxel, r - radius);
+    EXPECT_GT(g.normalized().dot(away), std::cos(allowed)) << p.transpose() << " gradient " << g.transpose();
+    EXPECT_NEAR(g.norm(), 1.0, 0.15) << p.transpose();  // a distance field has unit slope
+    ++checked;
+  }
+}
+
+TEST(Esdf, UnknownSpaceAndTheTrack) {
+  map::OccupancyMap m(smallMap());
+  for (int x = 0; x < 16; ++x)
+    for (int y = 0; y < 8; ++y)
+      for (int z = 0; z < 8; ++z) setVoxel(m, Index3(x, y, z), Cls::kFree);
+  EsdfConfig cfg;
+  cfg.track_radius = 0.5;
+  EsdfMap e(m, cfg);
+  e.rebuild();
+  // Outside the map: unknown = obstacle.
+  EXPECT_EQ(e.distance(Vec3(-3, 0, 0)), -cfg.max_distance);
+  EXPECT_TRUE(e.isObstacle(Index3(-1, 0, 0)));
+  // The free box is 4 × 2 × 2 m (8 voxels of 0.25 m across y and z): voxel (8, 3, 3) is 4 voxel
+  // centres from the unknown outside, 3.5 voxels from the boundary.
+  EXPECT_NEAR(e.distance(Index3(8, 3, 3)), 3.5 * 0.25, 1e-6);
+  // A track leaving the box frees unknown space around it.
+  e.addTrackSegment(Vec3(2.0, 1.0, 1.0), Vec3(2.0, 1.0, -2.0));
+  EXPECT_TRUE(e.isObstacle(Index3(8, 4, -6)) == false);
+  e.update({});
+  EXPECT_GT(e.distance(Vec3(2.0, 1.0, -1.0)), 0.0);
+  EXPECT_LT(e.distance(Vec3(2.0, 1.0, -1.0)), 1.0);  // the unknown walls of the 0.5 m tube
+}
+
+TEST(Esdf, LocalRadiusDefersFarBlocksUntilTheVehicleComes) {
+  std::mt19937 rng(11);
+  map::OccupancyMap m(smallMap());
+  EsdfConfig cfg;
+  cfg.max_distance = 1.0;
+  cfg.local_radius = 2.0;
+  cfg.unknown_is_occupied = false;
+  EsdfMap e(m, cfg);
+  std::vector<Index3> touched;
+  for (int x = 0; x < 6; ++x) {
+    randomBlock(m, Index3(x, 0, 0), rng, 0.02, 0.0);
+    touched.emplace_back(x, 0, 0);
+  }
+  // Blocks are 2 m wide: near the origin only the first two are within reach.
+  const auto s = e.update(touched, Vec3(0, 0, 0));
+  EXPECT_GT(s.blocks_deferred, 0u);
+  EXPECT_EQ(e.layer().findBlock(Index3(5, 0, 0)), nullptr);
+  EXPECT_THROW(e.update({}), std::invalid_argument);  // the vehicle position is required
+  // Driving along, every block is processed; then the field is the brute force's.
+  for (double x = 0; x <= 12; x += 1.0) e.update({}, Vec3(x, 1, 1));
+  EXPECT_EQ(e.pendingBlocks(), 0u);
+  compareWithBruteForce(e, m, {}, "local radius");
+}
+
+TEST(Esdf, ConfigValidation) {
+  map::OccupancyMap m(smallMap());
+  EsdfConfig c;
+  c.max_distance = 0;
+  EXPECT_THROW(EsdfMap(m, c), std::invalid_argument);
+  c = {};
+  c.track_radius = -1;
+  EXPECT_THROW(EsdfMap(m, c), std::invalid_argument);
+  c = {};
+  c.local_radius = std::nan("");
+  EXPECT_THROW(EsdfMap(m, c), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace sonarmap

@@ -1,0 +1,164 @@
+// The planner against closed-form geometry: a wall with a window (the path must go through it and
+// keep R from the true wall), a closed wall (no path, reported, no crash), bad endpoints, and a
+// track through unknown space.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sonarmap/plan/planner.h"
+
+namespace sonarmap {
+namespace {
+
+using map::Index3;
+
+// A fully observed box [0, 6] × [0, 4] × [0, 4] m of 0.1 m voxels; a wall 0.4 m thick at x ∈ [2.8, 3.2]
+// with (optionally) a 1.6 × 1.6 m window centred at (3, 2.8, 2.2).
+struct WallScene {
+  static constexpr double kVoxel = 0.1;
+  bool window = true;
+  bool inWall(const Vec3& p) const {
+    if (p.x() < 2.8 || p.x() > 3.2) return false;
+    if (!window) return true;
+    return !(std::abs(p.y() - 2.8) < 0.8 && std::abs(p.z() - 2.2) < 0.8);
+  }
+  // Distance from p to the wall's solid (outside it), exact for the box-minus-window shape.
+  double wallDistance(const Vec3& p) const {
+    // The wall is the slab minus the window prism: the nearest point is on the slab face, or on the
+    // window's rim when p's (y, z) projects into the window.
+    const double dx = std::max({2.8 - p.x(), p.x() - 3.2, 0.0});
+    if (!window) return dx;
+    const double wy = std::abs(p.y() - 2.8) - 0.8, wz = std::abs(p.z() - 2.2) - 0.8;  // < 0 inside the window
+    if (wy >= 0 || wz >= 0) return dx;  // projects onto the solid part
+    return std::hypot(dx, std::max(wy, wz));  // to the rim (the nearer of its sides)
+  }
+  map::OccupancyMap build() const {
+    map::OccupancyMapConfig mc;
+    mc.voxel_size = kVoxel;
+    mc.block_size = 8;
+    map::OccupancyMap m(mc);
+    for (int x = 0; x < 60; ++x)
+      for (int y = 0; y < 40; ++y)
+        for (int z = 0; z < 40; ++z) {
+          const Index3 v(x, y, z);
+          m.layer().allocateVoxel(v) = inWall(m.layer().voxelCentre(v)) ? map::OccupancyVoxel{4.0f, 3} : map::OccupancyVoxel{-4.0f, 3};
+        }
+    return m;
+  }
+};
+
+// The box's outside is unknown (= obstacle): true distance to the obstacles = min(wall, box faces).
+double trueClearance(const WallScene& s, const Vec3& p) {
+  const double box = std::min({p.x(), 6.0 - p.x(), p.y(), 4.0 - p.y(), p.z(), 4.0 - p.z()});
+  return std::min(box, s.wallDistance(p));
+}
+
+TEST(Planner, GoesThroughTheWindowAndKeepsTheRadius) {
+  const WallScene scene;
+  const map::OccupancyMap m = scene.build();
+  esdf::EsdfMap field(m, {});
+  field.rebuild();
+  plan::PlannerConfig pc;
+  pc.radius = 0.4;
+  pc.margin = 0.2;
+  const Vec3 start(1.0, 1.0, 1.0), goal(5.0, 1.2, 1.1);
+  const plan::PlanResult r = plan::planPath(field, start, goal, pc);
+  ASSERT_TRUE(r.success()) << r.message;
+  EXPECT_EQ(r.path.front(), start);
+  EXPECT_EQ(r.path.back(), goal);
+  EXPECT_NEAR(r.length, plan::pathLength(r.path), 1e-9);
+  EXPECT_NEAR(r.straight_line_length, (goal - start).norm(), 1e-12);
+  EXPECT_GT(r.length, r.straight_line_length);  // the straight line hits the wall
+  // True clearance ≥ R at every half voxel (the margin covers the voxelisation).
+  double true_min = 1e9;
+  plan::samplePolyline(r.path, 0.5 * WallScene::kVoxel, [&](const Vec3& p) { true_min = std::min(true_min, trueClearance(scene, p)); });
+  EXPECT_GE(true_min, pc.radius) << "true clearance";
+  EXPECT_GE(r.clearance.min, pc.radius + pc.margin);
+  EXPECT_GE(r.clearance.mean, r.clearance.min);
+  // Short: through the window's reachable region the best path bends at the window's corner
+  // region; any valid path is at least the straight line, and ours is within 5 % of a hand path
+  // through the window's lower corner kept R + margin inside it.
+  const Vec3 via1(2.8 - 0.05, 2.0 + 0.6, 1.4 + 0.6), via2(3.2 + 0.05, 2.0 + 0.6, 1.4 + 0.6);
+  const double hand = (via1 - start).norm() + (via2 - via1).norm() + (goal - via2).norm();
+  EXPECT_LT(r.length, 1.05 * hand) << "hand path " << hand;
+  EXPECT_GT(r.raw_waypoints, r.path.size());  // smoothing removed waypoints
+}
+
+TEST(Planner, ClosedWallMeansNoPathNotACrash) {
+  WallScene scene;
+  scene.window = false;
+  const map::OccupancyMap m = scene.build();
+  esdf::EsdfMap field(m, {});
+  field.rebuild();
+  const plan::PlanResult r = plan::planPath(field, Vec3(1, 2, 2), Vec3(5, 2, 2), {});
+  EXPECT_FALSE(r.success());
+  EXPECT_EQ(r.status, plan::PlanStatus::kNoPath);
+  EXPECT_TRUE(r.path.empty());
+  EXPECT_GT(r.expanded, 0u);
+}
+
+TEST(Planner, RejectsBadEndpointsAndRadius) {
+  const WallScene scene;
+  const map::OccupancyMap m = scene.build();
+  esdf::EsdfMap field(m, {});
+  field.rebuild();
+  auto message = [&](const Vec3& s, const Vec3& g, plan::PlannerConfig pc = {}) {
+    try {
+      plan::planPath(field, s, g, pc);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message(Vec3(-20, 2, 2), Vec3(5, 2, 2)).find("start (-20,2,2): outside the map"), std::string::npos);
+  EXPECT_NE(message(Vec3(1, 2, 2), Vec3(3.0, 0.5, 0.5)).find("goal (3,0.5,0.5): inside an obstacle"), std::string::npos);
+  EXPECT_NE(message(Vec3(1, 2, 2), Vec3(5, 2, 3.95)).find("only"), std::string::npos);  // too near the box top
+  plan::PlannerConfig bad;
+  bad.radius = 0;
+  EXPECT_NE(message(Vec3(1, 2, 2), Vec3(5, 2, 2), bad).find("plan.radius_m"), std::string::npos);
+  // An allocated but unobserved voxel is unknown space.
+  map::OccupancyMap m2 = scene.build();
+  m2.layer().allocateVoxel(Index3(200, 0, 0));
+  esdf::EsdfMap f2(m2, {});
+  f2.rebuild();
+  EXPECT_THROW(
+      {
+        try {
+          plan::planPath(f2, Vec3(1, 2, 2), Vec3(20.05, 0.05, 0.05), {});
+        } catch (const std::invalid_argument& e) {
+          EXPECT_NE(std::string(e.what()).find("unknown space that is not on the vehicle's track"), std::string::npos) << e.what();
+          throw;
+        }
+      },
+      std::invalid_argument);
+}
+
+TEST(Planner, FollowsTheTrackThroughUnknownSpace) {
+  map::OccupancyMapConfig mc;
+  mc.voxel_size = 0.1;
+  mc.block_size = 8;
+  const map::OccupancyMap m(mc);  // nothing observed at all
+  esdf::EsdfConfig ec;
+  ec.track_radius = 1.0;
+  esdf::EsdfMap field(m, ec);
+  // An L-shaped track: the vehicle went 5 m east, then 4 m north.
+  field.addTrackSegment(Vec3(0, 0, 0), Vec3(5, 0, 0));
+  field.addTrackSegment(Vec3(5, 0, 0), Vec3(5, 4, 0));
+  field.rebuild();
+  const plan::PlanResult r = plan::planPath(field, Vec3(0, 0, 0), Vec3(5, 4, 0), {});
+  ASSERT_TRUE(r.success()) << r.message;
+  // The tube (1 m) minus R + margin (0.7 m) leaves 0.3 m: the corner can be cut by at most that much.
+  EXPECT_GT(r.length, 9.0 - 2 * 0.3 * std::sqrt(2.0) - 0.2);
+  EXPECT_LE(r.length, 9.05);
+  auto segmentDistance = [](const Vec3& p, const Vec3& a, const Vec3& b) {
+    const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+    return (p - (a + t * (b - a))).norm();
+  };
+  plan::samplePolyline(r.path, 0.05, [&](const Vec3& p) {
+    const double off = std::min(segmentDistance(p, Vec3(0, 0, 0), Vec3(5, 0, 0)), segmentDistance(p, Vec3(5, 0, 0), Vec3(5, 4, 0)));
+    EXPECT_LE(off, 1.0 - 0.5) << "left the track's tube (1 m) minus R at " << p.transpose();
+  });
+}
+
+}  // namespace
+}  // namespace sonarmap
