@@ -1,14 +1,17 @@
 // sonarmap demo: the whole chain on the built-in bridge scene (source B's pylons and berm, a
-// horizontal and a vertical sonar): simulate → map at the defaults → evaluate against the ground
-// truth → DIR/report.html. Each step is the sub-command a user would run, with its own checks.
+// horizontal and a vertical sonar): simulate → map at the defaults → ESDF → plan from the start of
+// the vehicle's track to its end → evaluate against the ground truth → DIR/report.html. Each step is
+// the sub-command a user would run, with its own checks.
 #include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
+#include <sstream>
 #include <iostream>
 
 #include "command.h"
 #include "run_command.h"
+#include "sonarmap/io/esdf_file.h"
 
 namespace sonarmap::cli {
 namespace {
@@ -20,33 +23,63 @@ struct DemoCommand {
   bool quiet = false;
 };
 
+constexpr int kExitNoPath = 3;        // `sonarmap plan`: no path (documented there); the demo reports it
+constexpr double kVehicleRadius = 0.5;  // m, a REMUS-class vehicle (docs/esdf_planning.md)
+
+// "x,y,z" of a point, for the plan command's --start/--goal.
+std::string pointText(const Vec3& p) {
+  std::ostringstream o;
+  o.precision(10);
+  o << p.x() << ',' << p.y() << ',' << p.z();
+  return o.str();
+}
+
+int runStep(std::size_t i, std::size_t n, const std::string& what, const std::vector<std::string>& args, bool quiet) {
+  if (!quiet) std::cerr << "[" << i << "/" << n << "] " << what << " …" << std::endl;
+  return runCommand(args);
+}
+
 int run(const DemoCommand& c) {
   namespace fs = std::filesystem;
   const std::string dataset = c.output + "/dataset", map = c.output + "/map", report = c.output + "/report.html";
   fs::create_directories(c.output);
-  const auto start = std::chrono::steady_clock::now();
-  std::vector<std::pair<std::string, std::vector<std::string>>> steps;
+  const auto t0 = std::chrono::steady_clock::now();
+  constexpr std::size_t kSteps = 6;
   std::vector<std::string> simulate = {"simulate", c.scenario, "-o", dataset, "-q"};
   if (c.frames > 0) simulate.insert(simulate.end(), {"--frames", std::to_string(c.frames)});
-  steps.push_back({"simulating the " + c.scenario + " scene", simulate});
+  if (int code = runStep(1, kSteps, "simulating the " + c.scenario + " scene", simulate, c.quiet)) return code;
   std::vector<std::string> mapping = {"map", dataset, "-o", map};
   if (c.quiet) mapping.push_back("-q");
-  steps.push_back({"mapping it with every sonar at the defaults", mapping});
-  steps.push_back({"evaluating the map against the ground truth",
-                   {"evaluate", map, "--ground-truth", dataset, "--json", map + "/evaluation.json"}});
-  steps.push_back({"writing the report", {"report", map, "--dataset", dataset, "-o", report}});
-  for (std::size_t i = 0; i < steps.size(); ++i) {
-    if (!c.quiet) std::cerr << "[" << i + 1 << "/" << steps.size() << "] " << steps[i].first << " …" << std::endl;
-    if (const int code = runCommand(steps[i].second); code != 0) return code;
-  }
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (int code = runStep(2, kSteps, "mapping it with every sonar at the defaults", mapping, c.quiet)) return code;
+  const std::vector<Vec3> track = io::readTrackCsv(map + "/track.csv");
+  if (track.size() < 2) throw std::runtime_error(map + "/track.csv: fewer than two track points, nothing to plan");
+  const std::string start = pointText(track.front()), goal = pointText(track.back());
+  double z = 0;
+  for (const Vec3& p : track) z += p.z() / static_cast<double>(track.size());
+  std::ostringstream slice_z;
+  slice_z << z;
+  if (int code = runStep(3, kSteps, "building the ESDF (slice at the vehicle's mean depth)",
+                         {"esdf", map + "/map.vdb", "-o", map + "/esdf.vdb", "--slice-z", slice_z.str(), "--png", map + "/esdf_slice.png"},
+                         c.quiet))
+    return code;
+  std::ostringstream radius;
+  radius << kVehicleRadius;
+  const int plan = runStep(4, kSteps, "planning from the start of the track to its end (R = " + radius.str() + " m)",
+                           {"plan", map + "/map.vdb", "--start", start, "--goal", goal, "--radius", radius.str(), "-o", map + "/path.json"},
+                           c.quiet);
+  if (plan != 0 && plan != kExitNoPath) return plan;  // no path is a result the report shows
+  if (int code = runStep(5, kSteps, "evaluating the map against the ground truth",
+                         {"evaluate", map, "--ground-truth", dataset, "--json", map + "/evaluation.json"}, c.quiet))
+    return code;
+  if (int code = runStep(6, kSteps, "writing the report", {"report", map, "--dataset", dataset, "-o", report}, c.quiet)) return code;
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << "demo finished in " << s << " s → " << report << " (open it in a browser, or `sonarmap view " << c.output
             << "`)\n";
   return 0;
 }
 
 const bool registered = registerCommand(
-    "demo", "Simulate the bridge scene, map it at the defaults, evaluate it and write DIR/report.html",
+    "demo", "Simulate the bridge scene, map it at the defaults, build the ESDF, plan through it, evaluate, write DIR/report.html",
     [](CLI::App& sub) -> std::function<int()> {
       auto c = std::make_shared<DemoCommand>();
       sub.add_option("-o,--output", c->output, "Output folder (dataset/, map/, report.html)");

@@ -160,6 +160,16 @@ json trackJson(const io::Dataset& dataset) {
   return track;
 }
 
+// path.json of `sonarmap plan`: the figures of the plan (its waypoints go to the 3-D view).
+json planJson(const std::string& run_dir) {
+  const std::string path = run_dir + "/path.json";
+  if (!fs::exists(path)) return nullptr;
+  json j = readJsonFile(path);
+  j.erase("waypoints");
+  j.erase("raw_waypoints");
+  return j;
+}
+
 json pathJson(const std::string& run_dir) {
   const std::string path = run_dir + "/path.json";
   if (!fs::exists(path)) return json::array();
@@ -311,6 +321,7 @@ json gatherReportData(const ReportOptions& o) {
   d["voxels"] = voxelsJson(map, o.max_cells);
   d["slices"] = slicesJson(map, o.slice_z.empty() ? defaultSliceHeights(map) : o.slice_z, o.run_dir);
   d["path"] = pathJson(o.run_dir);
+  d["plan"] = planJson(o.run_dir);
   d["world_frame"] = "ENU";
   std::string dataset_dir = o.dataset_dir;
   if (dataset_dir.empty()) {

@@ -62,6 +62,19 @@ function qualitySection(d) {
   return section('quality', 'Map quality', ...parts);
 }
 
+function routeSection(d) {
+  const p = d.plan;
+  if (!p) return section('route', 'Route', h('p', {}, 'No plan: run `sonarmap plan MAP ... -o RUN/path.json` to add one.'));
+  const c = p.clearance_m || {};
+  const rows = [['result', p.success ? 'path found' : `no path: ${p.message || ''}`],
+                ['start → goal', `${JSON.stringify(p.start)} → ${JSON.stringify(p.goal)}`],
+                ['vehicle radius + margin', `${format(p.radius_m)} m + ${format(p.margin_m)} m`],
+                ['path length / straight line', `${format(p.path_length_m)} m / ${format(p.straight_line_length_m)} m`],
+                ['clearance along the path (map ESDF): min / mean', `${format(c.min)} m / ${format(c.mean)} m`],
+                ['planning time', `${format(1000 * (p.planning_time_s || 0))} ms`]];
+  return section('route', 'Route', table(rows), details('Full plan report', p));
+}
+
 function imagesSection(id, title, note, images) {
   if (!images || !images.length) return section(id, title, h('p', {}, note || 'Not available for this run.'));
   return section(id, title, ...(note ? [h('p', {}, note)] : []), h('div', { class: 'images' }, ...images.map(image)));
@@ -86,6 +99,7 @@ function main() {
   root.append(h('h1', {}, d.title || 'sonarmap report'));
   root.append(summarySection(d));
   root.append(qualitySection(d));
+  root.append(routeSection(d));
   root.append(imagesSection('slices', 'Slices', 'Horizontal slices of the map (occupancy log-odds: blue free, white unknown, red occupied) and of the ESDF.', d.slices));
   const view = viewSection(d);
   root.append(view.element);

@@ -79,7 +79,7 @@ const content = await page.evaluate(() => {
 
 check(before.distinct >= 20, `3-D canvas shows only ${before.distinct} distinct colours (want ≥ 20)`);
 check(before.signature !== after.signature, '3-D canvas did not change when the camera moved');
-for (const s of ['summary', 'quality', 'slices', 'view3d', 'frames', 'model'])
+for (const s of ['summary', 'quality', 'route', 'slices', 'view3d', 'frames', 'model'])
   check(content.sections.includes(s), `section ${s} missing`);
 check(content.plots >= 1, 'no plot on the page');
 check(content.images.length > 0, 'no image on the page');
