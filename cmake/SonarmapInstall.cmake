@@ -1,7 +1,7 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-install(TARGETS sonarmap_core sonarmap_io sonarmap_eval sonarmap_sim sonarmap sonarmap_warnings sonarmap_sanitizers
+install(TARGETS sonarmap_core sonarmap_engine sonarmap_io sonarmap_eval sonarmap_sim sonarmap sonarmap_warnings sonarmap_sanitizers
         EXPORT sonarmapTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -5,6 +5,13 @@ target_compile_options(sonarmap_warnings INTERFACE
   -Wcast-align -Woverloaded-virtual -Wnull-dereference -Wformat=2)
 
 add_library(sonarmap_sanitizers INTERFACE)
+if(SONARMAP_SANITIZE AND SONARMAP_TSAN)
+  message(FATAL_ERROR "SONARMAP_SANITIZE (ASan + UBSan) and SONARMAP_TSAN cannot be combined")
+endif()
+if(SONARMAP_TSAN)
+  target_compile_options(sonarmap_sanitizers INTERFACE -fsanitize=thread -fno-omit-frame-pointer)
+  target_link_options(sonarmap_sanitizers INTERFACE -fsanitize=thread)
+endif()
 if(SONARMAP_SANITIZE)
   target_compile_options(sonarmap_sanitizers INTERFACE
     -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)

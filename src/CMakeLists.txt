@@ -34,9 +34,14 @@ endfunction()
 # The core: the mapping pipeline, free of I/O and global state; Eigen and TBB only.
 sonarmap_component(core MODULES geometry image model map integrate esdf plan
                    PUBLIC_DEPS Eigen3::Eigen TBB::tbb)
+# The streaming mapper above the core: queues, background integration, thread-safe queries. No I/O
+# (evicted blocks go through an interface that io implements); threads from the standard library.
+find_package(Threads REQUIRED)
+sonarmap_component(engine MODULES engine
+                   PUBLIC_DEPS sonarmap::core Threads::Threads)
 # Files in and out: dataset format, sonar readers, map formats, images.
 sonarmap_component(io MODULES io
-                   PUBLIC_DEPS sonarmap::core yaml-cpp nlohmann_json::nlohmann_json
+                   PUBLIC_DEPS sonarmap::core sonarmap::engine yaml-cpp nlohmann_json::nlohmann_json
                    PRIVATE_DEPS PNG::PNG octomap OpenVDB::openvdb ${GeographicLib_LIBRARIES})
 # The metrics harness: core types plus JSON for its report; no Embree, no assimp, no file formats,
 # so a user of the metrics (or a ground truth of their own) does not pull in the simulator.
@@ -51,4 +56,4 @@ sonarmap_component(sim MODULES sim perf
 # sonarmap::sonarmap is everything.
 add_library(sonarmap INTERFACE)
 add_library(sonarmap::sonarmap ALIAS sonarmap)
-target_link_libraries(sonarmap INTERFACE sonarmap::core sonarmap::io sonarmap::eval sonarmap::sim)
+target_link_libraries(sonarmap INTERFACE sonarmap::core sonarmap::engine sonarmap::io sonarmap::eval sonarmap::sim)

@@ -13,6 +13,13 @@ sonarmap_target_defaults(sonarmap_tests)
 add_dependencies(sonarmap_tests sonarmap_cli)
 gtest_discover_tests(sonarmap_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+# The Mapper's stress test alone, on the core and the engine only: scripts/tsan.sh builds just this
+# target under ThreadSanitizer (the same test also runs in sonarmap_tests).
+add_executable(sonarmap_engine_stress EXCLUDE_FROM_ALL mapper_stress_test.cpp)
+target_link_libraries(sonarmap_engine_stress PRIVATE sonarmap::engine GTest::gtest GTest::gtest_main)
+target_include_directories(sonarmap_engine_stress PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+sonarmap_target_defaults(sonarmap_engine_stress)
+
 # Shell-level tests of the CLI and of the installed package.
 file(GLOB script_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*.sh)
 foreach(script IN LISTS script_tests)

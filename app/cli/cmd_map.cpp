@@ -3,7 +3,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <atomic>
+#include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 
@@ -19,7 +22,8 @@ namespace sonarmap::cli {
 namespace {
 
 struct MapCommand {
-  std::string dataset, output, config, format = "vdb";
+  std::string dataset, output, config, format = "vdb", continue_map;
+  std::size_t checkpoint_every = 0;
   bool quiet = false, voxels_csv = false, no_voxels_csv = false, esdf = false;
   EsdfOptions esdf_options;
 };
@@ -44,6 +48,30 @@ struct IncrementalEsdf {
   }
 };
 
+// Exit status after Ctrl-C: the outputs hold the frames integrated until then (128 + SIGINT).
+constexpr int kInterruptedExit = 130;
+
+// Set by SIGINT; the run stops before the next frame. The handler is installed once per run with
+// SA_RESETHAND, so a second Ctrl-C ends the process the default way.
+std::atomic<bool> g_interrupted{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+extern "C" void onInterrupt(int) { g_interrupted.store(true); }
+
+struct InterruptScope {
+  struct sigaction previous {};
+  InterruptScope() {
+    g_interrupted.store(false);
+    struct sigaction action {};
+    action.sa_handler = onInterrupt;
+    sigemptyset(&action.sa_mask);
+    action.sa_flags = SA_RESETHAND | SA_RESTART;  // a read in progress completes; the run stops after it
+    sigaction(SIGINT, &action, &previous);
+  }
+  ~InterruptScope() { sigaction(SIGINT, &previous, nullptr); }
+  InterruptScope(const InterruptScope&) = delete;
+  InterruptScope& operator=(const InterruptScope&) = delete;
+};
+
 void drawProgress(size_t done, size_t total) {
   constexpr int kWidth = 40;
   const int filled = total ? static_cast<int>(kWidth * done / total) : kWidth;
@@ -59,21 +87,36 @@ int run(const MapCommand& c) {
   const io::Dataset dataset = io::readDataset(c.dataset);
   const bool bar = !c.quiet && ::isatty(STDERR_FILENO);
   IncrementalEsdf esdf;
-  io::FrameCallback on_frame;
+  io::MappingRunOptions options;
   if (c.esdf) {
     esdf.config = c.esdf_options.resolved();
     esdf.incremental = config.fusion == integrate::FusionMode::kSharedMap;
-    on_frame = [&esdf](const map::OccupancyMap& m, const io::FrameRecord& f, const Pose& pose) { esdf.onFrame(m, f, pose); };
+    options.on_frame = [&esdf](const map::OccupancyMap& m, const io::FrameRecord& f, const Pose& pose) { esdf.onFrame(m, f, pose); };
   }
+  map::OccupancyMap initial;
+  if (!c.continue_map.empty()) {
+    initial = io::loadMap(c.continue_map);
+    options.initial_map = &initial;
+  }
+  if (c.checkpoint_every > 0) {
+    std::error_code ec;
+    std::filesystem::create_directories(c.output, ec);
+    if (ec) throw std::runtime_error(c.output + ": cannot create output directory: " + ec.message());
+    options.checkpoint_every = c.checkpoint_every;
+    options.checkpoint = [path = c.output + "/map.vdb"](const map::OccupancyMap& m, std::size_t) { io::saveMap(m, path); };
+  }
+  const InterruptScope interrupt_scope;
+  options.stop_requested = [] { return g_interrupted.load(); };
   const io::MappingResult result =
-      io::runMapping(dataset, config, bar ? io::ProgressCallback(drawProgress) : io::ProgressCallback(), on_frame);
+      io::runMapping(dataset, config, bar ? io::ProgressCallback(drawProgress) : io::ProgressCallback(), options);
+  if (bar && result.interrupted) std::fprintf(stderr, "\n");
   if (c.esdf) {
     if (!esdf.field) {  // per-sensor layers (or no frames): batch on the fused map
       esdf.field.emplace(result.map, esdf.config);
       addTrack(*esdf.field, result.track);
       esdf.field->rebuild();
     }
-    esdf.field->rebind(result.map);  // the live map was the integrator's; the result holds its copy
+    esdf.field->rebind(result.map);  // the live map was the mapper's; the result holds its copy
     esdf.field->flushPending();      // blocks left behind by --local-radius
   }
   io::writeMappingOutputs(result, dataset, config, c.output, {.voxels_csv = c.voxels_csv});
@@ -88,21 +131,32 @@ int run(const MapCommand& c) {
       std::cout << "ESDF (batch on the fused map) → " << c.output << "/esdf.vdb\n";
   }
   const io::MapSummary s = io::summarizeMap(result.map);
+  if (result.interrupted)
+    std::cout << "interrupted: " << result.frames.size() << " of " << dataset.frames.size()
+              << " frames integrated and saved\n";
   std::cout << result.frames.size() << " frames in " << result.total_s << " s ("
             << (result.frames.empty() ? 0.0 : result.total_s / static_cast<double>(result.frames.size())) << " s/frame): "
             << s.observed << " observed voxels, " << s.occupied << " occupied, " << s.blocks << " blocks → " << c.output
             << (c.voxels_csv ? "/{map.vdb, occupied.ply, track.csv, voxels.csv, run.json}\n" : "/{map.vdb, occupied.ply, track.csv, run.json}\n");
-  return 0;
+  return result.interrupted ? kInterruptedExit : 0;
 }
 
 const bool registered = registerCommand(
-    "map", "Build an occupancy map from a dataset directory (writes map.vdb, occupied.ply, track.csv, run.json; voxels.csv on request)",
+    "map",
+    "Build an occupancy map from a dataset directory (writes map.vdb, occupied.ply, track.csv, run.json; voxels.csv on "
+    "request); Ctrl-C stops after the frames in flight, writes what was integrated and exits 130",
     [](CLI::App& sub) -> std::function<int()> {
       auto c = std::make_shared<MapCommand>();
       sub.add_option("dataset", c->dataset, "Dataset directory (dataset.yaml, poses.csv, frames.csv, images/)")->required();
       sub.add_option("-o,--output", c->output, "Output directory")->required();
       sub.add_option("-c,--config", c->config, "Mapping config YAML (see `sonarmap config --defaults`)");
       sub.add_option("--format", c->format, "Map file format (vdb)")->check(CLI::IsMember({"vdb"}));
+      sub.add_option("--continue", c->continue_map,
+                     "Add the frames to this map file (map.vdb of an earlier run; same voxel and block size; fusion shared_map)")
+          ->check(CLI::ExistingFile);
+      sub.add_option("--checkpoint-every", c->checkpoint_every,
+                     "Save OUT/map.vdb (atomically) every N integrated frames; 0 = only at the end")
+          ->check(CLI::NonNegativeNumber);
       sub.add_flag("-q,--quiet", c->quiet, "No progress bar");
       sub.add_flag("--voxels-csv", c->voxels_csv,
                    "Also write voxels.csv: every observed voxel as text (~36 B each, GBs for fine maps). Without it, a "

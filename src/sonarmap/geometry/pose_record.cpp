@@ -14,6 +14,26 @@ PoseRecord::PoseRecord(std::vector<TimedPose> samples) : samples_(std::move(samp
   }
 }
 
+void PoseRecord::append(const TimedPose& sample) {
+  if (!std::isfinite(sample.time)) throw std::invalid_argument("pose: time is not finite");
+  if (!samples_.empty() && !(sample.time > samples_.back().time)) {
+    std::ostringstream s;
+    s.precision(12);
+    s << "pose: time " << sample.time << " s is not after the last pose (" << samples_.back().time
+      << " s); times must be strictly increasing";
+    throw std::invalid_argument(s.str());
+  }
+  samples_.push_back(sample);
+}
+
+void PoseRecord::eraseBefore(double time) {
+  // First sample after `time`; the one before it stays.
+  auto it = std::upper_bound(samples_.begin(), samples_.end(), time,
+                             [](double t, const TimedPose& p) { return t < p.time; });
+  if (it == samples_.begin()) return;
+  samples_.erase(samples_.begin(), it - 1);
+}
+
 Pose PoseRecord::at(double time, double max_gap) const {
   auto fmt = [](double v) {
     std::ostringstream s;

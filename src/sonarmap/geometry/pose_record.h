@@ -30,6 +30,13 @@ class PoseRecord {
   double startTime() const { return samples_.front().time; }
   double endTime() const { return samples_.back().time; }
 
+  // Appends a sample after the last one. Throws std::invalid_argument (and leaves the record as it
+  // was) unless its time is finite and later than endTime().
+  void append(const TimedPose& sample);
+  // Forgets the samples that no lookup at or after `time` needs: every sample before the last one
+  // at or before `time` (that one is kept as the left end of the interval around `time`).
+  void eraseBefore(double time);
+
   // The pose at `time`. Throws PoseLookupError when the time is outside the record, or when the two
   // samples around it are more than `max_gap` seconds apart (a gap in the navigation data).
   Pose at(double time, double max_gap) const;

@@ -50,19 +50,13 @@ double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::d
 
 // Everything one frame needs, shared by the fast and the reference integrator so that both evaluate
 // the same tensor and the same free-space limits.
-struct FramePrep {
-  SonarDescription ds;  // the sonar after pooling: describes the tensor's grid
-  model::ProbabilityTensor tensor;
-  std::vector<double> last_return;  // per beam of ds: free-space limit (m), see the header
-  std::uint64_t returns = 0;
-};
+using FramePrep = PreparedFrame;
 
 // `stencils`: the TensorIntegrator's cached return stencils for this sonar, or a function of the
 // pooled sonar returning nullptr (the reference: the plain separable evaluation).
 template <class StencilsFor>
-FramePrep prepareFrame(const TensorIntegratorConfig& config, const SonarDescription& sonar, const PolarImage& raw,
-                       const map::OccupancyMap& map, const Pose& world_from_sonar, FrameStats& stats,
-                       StencilsFor&& stencils_for) {
+PreparedFrame prepareImage(const TensorIntegratorConfig& config, const SonarDescription& sonar, const PolarImage& raw,
+                           StencilsFor&& stencils_for) {
   config.validate();
   sonar.validate();
   if (raw.rows() != sonar.range_bins || raw.cols() != sonar.beams)
@@ -80,7 +74,6 @@ FramePrep prepareFrame(const TensorIntegratorConfig& config, const SonarDescript
   options.stencils = stencils.get();
   prep.tensor = model::buildProbabilityTensor(prep.ds, image, config.model, options, &tstats);
   prep.returns = tstats.returns;
-  attributeElevationToMap(prep.tensor, prep.ds, map, world_from_sonar, config.elevation_attribution);
   if (config.free_space == FreeSpaceMode::kUpToLastReturn) {
     prep.last_return.assign(static_cast<size_t>(prep.ds.beams), sonar.range_max);
     for (int b = 0; b < image.cols(); ++b)
@@ -91,9 +84,27 @@ FramePrep prepareFrame(const TensorIntegratorConfig& config, const SonarDescript
         }
   }
   const auto t2 = Clock::now();
-  stats.preprocess_s += seconds(t0, t1);
-  stats.tensor_s += seconds(t1, t2);
+  prep.preprocess_s = seconds(t0, t1);
+  prep.tensor_s = seconds(t1, t2);
+  return prep;
+}
+
+// The map-dependent part of the preparation (elevation attribution reads the map before the update).
+void attachToMap(const TensorIntegratorConfig& config, FramePrep& prep, const map::OccupancyMap& map,
+                 const Pose& world_from_sonar, FrameStats& stats) {
+  const auto t0 = Clock::now();
+  attributeElevationToMap(prep.tensor, prep.ds, map, world_from_sonar, config.elevation_attribution);
+  stats.preprocess_s += prep.preprocess_s;
+  stats.tensor_s += prep.tensor_s + seconds(t0, Clock::now());
   stats.returns += prep.returns;
+}
+
+template <class StencilsFor>
+FramePrep prepareFrame(const TensorIntegratorConfig& config, const SonarDescription& sonar, const PolarImage& raw,
+                       const map::OccupancyMap& map, const Pose& world_from_sonar, FrameStats& stats,
+                       StencilsFor&& stencils_for) {
+  FramePrep prep = prepareImage(config, sonar, raw, stencils_for);
+  attachToMap(config, prep, map, world_from_sonar, stats);
   return prep;
 }
 
@@ -511,9 +522,19 @@ std::shared_ptr<const model::ReturnStencils> TensorIntegrator::StencilCache::get
 
 FrameStats TensorIntegrator::integrate(map::OccupancyMap& map, const SonarDescription& sonar, const Pose& world_from_sonar,
                                        const PolarImage& raw_image) const {
+  return apply(map, sonar, world_from_sonar, prepare(sonar, raw_image));
+}
+
+PreparedFrame TensorIntegrator::prepare(const SonarDescription& sonar, const PolarImage& raw_image) const {
+  return prepareImage(config_, sonar, raw_image,
+                      [&](const SonarDescription& ds) { return stencils_.get(ds, config_.model); });
+}
+
+FrameStats TensorIntegrator::apply(map::OccupancyMap& map, const SonarDescription& sonar, const Pose& world_from_sonar,
+                                   PreparedFrame prepared) const {
   FrameStats stats;
-  const FramePrep prep = prepareFrame(config_, sonar, raw_image, map, world_from_sonar, stats,
-                                      [&](const SonarDescription& ds) { return stencils_.get(ds, config_.model); });
+  attachToMap(config_, prepared, map, world_from_sonar, stats);
+  const FramePrep& prep = prepared;
   auto& layer = map.layer();
   const auto t0 = Clock::now();
   const FastContext ctx(config_, sonar, prep, world_from_sonar, layer.voxelSize(), layer.blockSize());

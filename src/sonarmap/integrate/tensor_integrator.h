@@ -34,6 +34,7 @@
 #include "sonarmap/integrate/elevation_attribution.h"
 #include "sonarmap/map/occupancy_map.h"
 #include "sonarmap/model/return_stencils.h"
+#include "sonarmap/model/probability_tensor.h"
 #include "sonarmap/model/sensor_model.h"
 
 namespace sonarmap::integrate {
@@ -77,10 +78,28 @@ struct FrameStats {
   std::vector<map::Index3> touched_blocks;
 };
 
+// The part of a frame that needs neither the map nor the pose: the preprocessed image's probability
+// tensor and free-space limits. Computed by TensorIntegrator::prepare, so that a streaming mapper can
+// prepare one frame while the previous one is being applied to the map.
+struct PreparedFrame {
+  SonarDescription ds;  // the sonar after pooling: describes the tensor's grid
+  model::ProbabilityTensor tensor;
+  std::vector<double> last_return;  // per beam of ds: free-space limit (m), see the file comment
+  std::uint64_t returns = 0;
+  double preprocess_s = 0, tensor_s = 0;
+};
+
 class TensorIntegrator {
  public:
   explicit TensorIntegrator(const TensorIntegratorConfig& config = {});
   const TensorIntegratorConfig& config() const { return config_; }
+
+  // integrate() = apply(prepare()), split so the two can run on different threads. prepare reads
+  // neither the map nor the pose (throws std::invalid_argument if the image does not match `sonar`);
+  // apply does everything that reads or writes the map (elevation attribution, then the update).
+  PreparedFrame prepare(const SonarDescription& sonar, const PolarImage& raw_image) const;
+  FrameStats apply(map::OccupancyMap& map, const SonarDescription& sonar, const Pose& world_from_sonar,
+                   PreparedFrame prepared) const;
 
   // raw_image: the sensor's polar image (rows = range bins, cols = beams) BEFORE preprocessing; it must
   // match `sonar` (throws std::invalid_argument otherwise). Runs in parallel over blocks (TBB); the

@@ -80,6 +80,17 @@ std::vector<Field> navigationFields(const NavigationConfig& n) {
   };
 }
 
+std::vector<Field> mapperFields(const engine::MapperConfig& m) {
+  return {
+      {"queue_capacity", m.queue_capacity, "frames per sensor that may wait for poses or integration; beyond: overload"},
+      {"overload", engine::toString(m.overload), "drop_oldest (drop and count the oldest waiting frame) | block (the producer waits; sonarmap map always blocks)"},
+      {"max_pose_wait_s", m.max_pose_wait_s, "s of stream time a frame waits for the pose after it before it is dropped and counted"},
+      {"pose_history_s", m.pose_history_s, "s of poses kept behind the newest one; 0 keeps all"},
+      {"max_block_distance_from_vehicle_m", m.max_block_distance_from_vehicle_m,
+       "m, blocks farther from the vehicle are evicted (saved and reloaded with a block store); 0 = no memory bound"},
+  };
+}
+
 std::vector<Field> fusionFields(integrate::FusionMode f) {
   return {{"mode", integrate::toString(f),
            "shared_map (every sensor updates one map) | per_sensor_layers (one map per sensor, fused by the opinion pool [B 4-6])"}};
@@ -201,36 +212,10 @@ integrate::TensorIntegratorConfig parseSensor(const YAML::Node& n, const std::st
 
 }  // namespace
 
-void NavigationConfig::validate() const {
-  if (!std::isfinite(clock_offset_s)) throw std::invalid_argument("navigation.clock_offset_s: must be finite");
-  if (!(max_pose_gap_s > 0.0) || !std::isfinite(max_pose_gap_s))
-    throw std::invalid_argument("navigation.max_pose_gap_s: must be positive and finite");
-}
-
-const integrate::TensorIntegratorConfig& MappingConfig::integratorFor(const std::string& id) const {
-  const auto it = sensors.find(id);
-  return it == sensors.end() ? integrator : it->second;
-}
-
-void MappingConfig::validate() const {
-  integrator.validate();
-  map.validate();
-  if (map.block_size < 1 || map.block_size > 256 || (map.block_size & (map.block_size - 1)) != 0)
-    throw std::invalid_argument("map.block_size: must be a power of two in [1, 256], got " + std::to_string(map.block_size));
-  navigation.validate();
-  for (const auto& [id, c] : sensors) {
-    try {
-      c.validate();
-    } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument("sensors." + id + "." + e.what());
-    }
-  }
-}
-
 MappingConfig parseMappingConfig(const YAML::Node& root, const std::string& context) {
   MappingConfig c;
   if (!root.IsDefined() || root.IsNull()) return c;  // an empty file: all defaults
-  requireKeys(root, {"preprocess", "model", "integrator", "map", "navigation", "fusion", "sensors"}, context);
+  requireKeys(root, {"preprocess", "model", "integrator", "map", "navigation", "fusion", "mapper", "sensors"}, context);
   c.integrator.preprocess = parsePreprocess(root["preprocess"], context + ": preprocess", c.integrator.preprocess);
   c.integrator.model = parseModel(root["model"], context + ": model", c.integrator.model);
   c.integrator = parseIntegratorSection(root["integrator"], context + ": integrator", c.integrator);
@@ -251,6 +236,20 @@ MappingConfig parseMappingConfig(const YAML::Node& root, const std::string& cont
     requireKeysOf(n, navigationFields(c.navigation), ctx);
     c.navigation.clock_offset_s = readDouble(n, "clock_offset_s", ctx, c.navigation.clock_offset_s);
     c.navigation.max_pose_gap_s = readDouble(n, "max_pose_gap_s", ctx, c.navigation.max_pose_gap_s);
+  }
+  if (const YAML::Node n = root["mapper"]; n.IsDefined()) {
+    const std::string ctx = context + ": mapper";
+    requireKeysOf(n, mapperFields(c.mapper), ctx);
+    const int capacity = readInt(n, "queue_capacity", ctx, static_cast<int>(c.mapper.queue_capacity));
+    if (capacity < 1) throw YamlError(withLine(n["queue_capacity"], ctx + ".queue_capacity") + ": must be at least 1");
+    c.mapper.queue_capacity = static_cast<std::size_t>(capacity);
+    checked(n["overload"], ctx + ".overload", [&] {
+      c.mapper.overload = engine::overloadPolicyFromString(readString(n, "overload", ctx, engine::toString(c.mapper.overload)));
+    });
+    c.mapper.max_pose_wait_s = readDouble(n, "max_pose_wait_s", ctx, c.mapper.max_pose_wait_s);
+    c.mapper.pose_history_s = readDouble(n, "pose_history_s", ctx, c.mapper.pose_history_s);
+    c.mapper.max_block_distance_from_vehicle_m =
+        readDouble(n, "max_block_distance_from_vehicle_m", ctx, c.mapper.max_block_distance_from_vehicle_m);
   }
   if (const YAML::Node n = root["fusion"]; n.IsDefined()) {
     const std::string ctx = context + ": fusion";
@@ -284,6 +283,7 @@ std::string mappingConfigToYaml(const MappingConfig& c, bool comments) {
   renderSection(out, "map", mapFields(c.map), 0, "occupancy map [A 6.1, 6.8]", comments);
   renderSection(out, "navigation", navigationFields(c.navigation), 0, "pose lookup per frame (SPEC §6)", comments);
   renderSection(out, "fusion", fusionFields(c.fusion), 0, "several sonars (SPEC §5)", comments);
+  renderSection(out, "mapper", mapperFields(c.mapper), 0, "streaming mapper: queues, pose wait, memory bound (docs/engine.md)", comments);
   if (c.sensors.empty()) {
     out << "sensors: {}";
     if (comments)
@@ -313,6 +313,7 @@ nlohmann::json mappingConfigToJson(const MappingConfig& c) {
   j["map"] = sectionJson(mapFields(c.map));
   j["navigation"] = sectionJson(navigationFields(c.navigation));
   j["fusion"] = sectionJson(fusionFields(c.fusion));
+  j["mapper"] = sectionJson(mapperFields(c.mapper));
   j["sensors"] = nlohmann::json::object();
   for (const auto& [id, s] : c.sensors)
     j["sensors"][id] = {{"model", sectionJson(modelFields(s.model))},

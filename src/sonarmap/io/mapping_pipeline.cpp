@@ -2,9 +2,10 @@
 
 #include <chrono>
 #include <filesystem>
+#include <mutex>
 #include <stdexcept>
 
-#include "sonarmap/integrate/multi_sensor.h"
+#include "sonarmap/engine/mapper.h"
 #include "sonarmap/io/atomic_file.h"
 #include "sonarmap/io/csv.h"
 #include "sonarmap/io/esdf_file.h"
@@ -31,26 +32,57 @@ std::vector<int> frameLines(const Dataset& dataset) {
 }  // namespace
 
 MappingResult runMapping(const Dataset& dataset, const MappingConfig& config, const ProgressCallback& progress,
-                         const FrameCallback& on_frame) {
+                         const MappingRunOptions& options) {
   config.validate();
   const auto t_start = Clock::now();
-  std::vector<integrate::SensorSetup> setups;
-  for (const auto& s : dataset.sensors) setups.push_back({s, config.integratorFor(s.id)});
   for (const auto& [id, c] : config.sensors) (void)dataset.sensor(id);  // an override for an unknown sensor is an error
-  integrate::MultiSensorIntegrator integrator({config.fusion, config.map}, setups);
+  // Offline: never drop a frame, keep every pose (they are all pushed before the first frame).
+  MappingConfig online = config;
+  online.mapper.overload = engine::OverloadPolicy::kBlock;
+  online.mapper.pose_history_s = 0.0;
   const std::vector<int> lines = frameLines(dataset);
   const std::string frames_path = dataset.directory + "/" + dataset.frames_file;
-  MappingResult result{map::OccupancyMap(config.map), {}, 0.0, {}};
-  result.frames.reserve(dataset.frames.size());
+  MappingResult result{map::OccupancyMap(config.map), {}, 0.0, {}, false};
+  // The records by push order; the integration thread fills in the stats. Declared before the
+  // mapper, so that its threads (and their callback) end before these go.
+  std::vector<FrameRecord> records;
+  records.reserve(dataset.frames.size());
+  std::mutex records_mutex;
+  std::size_t applied = 0;
+  engine::Mapper mapper(online, dataset.sensors);
+  if (options.initial_map) mapper.resetMap(std::move(*options.initial_map));
+  mapper.setFrameCallback([&](const engine::FrameUpdate& u) {
+    std::size_t done;
+    const FrameRecord* record;  // reserved above: never reallocated, so the pointer stays valid
+    {
+      const std::lock_guard lock(records_mutex);
+      record = &records[u.sequence];
+      records[u.sequence].stats = u.stats;
+      done = ++applied;
+      const Vec3& p = u.world_from_robot.position();
+      if (result.track.empty() || result.track.back() != p) result.track.push_back(p);
+    }
+    if (options.on_frame) {
+      mapper.readLayer(u.sensor, [&](const map::OccupancyMap& m) { options.on_frame(m, *record, u.world_from_robot); });
+    }
+    if (options.checkpoint_every > 0 && options.checkpoint && done % options.checkpoint_every == 0)
+      options.checkpoint(mapper.snapshot(), done);
+    if (progress) progress(done, dataset.frames.size());
+  });
+  for (const TimedPose& p : dataset.poses.samples()) mapper.pushPose(p.time, p.pose);
+
   for (size_t i = 0; i < dataset.frames.size(); ++i) {
+    if (options.stop_requested && options.stop_requested()) {
+      result.interrupted = true;
+      break;
+    }
     const FrameEntry& f = dataset.frames[i];
     const std::string where = frames_path + ": " + (lines.empty() ? "frame " + std::to_string(i + 1) : "line " + std::to_string(lines[i])) +
                               " (t = " + std::to_string(f.time) + " s, sensor '" + f.sensor + "', " + f.image + ")";
-    const size_t sensor = integrator.sensorIndex(f.sensor);
+    const size_t sensor = mapper.sensorIndex(f.sensor);
     const double nav_time = f.time + config.navigation.clock_offset_s;
-    Pose world_from_robot;
     try {
-      world_from_robot = dataset.poses.at(nav_time, config.navigation.max_pose_gap_s);
+      (void)dataset.poses.at(nav_time, config.navigation.max_pose_gap_s);
     } catch (const PoseLookupError& e) {
       throw std::runtime_error(where + ": no vehicle pose at navigation time " + std::to_string(nav_time) + " s (" +
                                e.what() + "; pose record " + std::to_string(dataset.poses.startTime()) + " … " +
@@ -59,27 +91,42 @@ MappingResult runMapping(const Dataset& dataset, const MappingConfig& config, co
     FrameRecord record{f.time, f.sensor, f.image, 0.0, {}};
     const auto t_read = Clock::now();
     const std::string image_path = dataset.imagePath(f);
-    const GreyPng png = readGreyPng(image_path);
+    GreyPng png;
+    try {
+      png = readGreyPng(image_path);
+    } catch (const std::exception&) {
+      // A read cut short by the stop request (Ctrl-C during a blocking read) ends the run cleanly.
+      if (options.stop_requested && options.stop_requested()) {
+        result.interrupted = true;
+        break;
+      }
+      throw;
+    }
     record.read_s = since(t_read);
-    const SonarDescription& sonar = integrator.sensor(sensor).sonar;
+    const SonarDescription& sonar = mapper.sensors()[sensor];
     if (png.image.rows() != sonar.range_bins || png.image.cols() != sonar.beams)
       throw std::runtime_error(image_path + ": image is " + std::to_string(png.image.cols()) + " × " +
                                std::to_string(png.image.rows()) + " (beams × range bins) but sensor '" + sonar.id +
                                "' has " + std::to_string(sonar.beams) + " × " + std::to_string(sonar.range_bins) +
                                " (" + where + ")");
+    {
+      const std::lock_guard lock(records_mutex);
+      records.push_back(std::move(record));
+    }
     try {
-      record.stats = integrator.integrate(sensor, world_from_robot, png.image);
+      mapper.pushFrame(sensor, f.time, std::move(png.image));
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error(where + ": " + e.what());
     }
-    if (result.track.empty() || result.track.back() != world_from_robot.position()) result.track.push_back(world_from_robot.position());
-    if (on_frame)
-      on_frame(config.fusion == integrate::FusionMode::kSharedMap ? integrator.sharedMap() : integrator.layer(sensor), record,
-               world_from_robot);
-    result.frames.push_back(std::move(record));
-    if (progress) progress(i + 1, dataset.frames.size());
   }
-  result.map = integrator.fusedMap();
+  mapper.finish();
+  const engine::MapperStats stats = mapper.stats();
+  for (const auto& s : stats.sensors)
+    if (s.applied != s.pushed)
+      throw std::runtime_error(frames_path + ": sensor '" + s.sensor + "': " + std::to_string(s.pushed - s.applied) +
+                               " frames were not integrated (" + std::to_string(s.rejected) + " failed)");
+  result.frames = std::move(records);
+  result.map = mapper.snapshot();
   result.total_s = since(t_start);
   return result;
 }
@@ -127,6 +174,7 @@ nlohmann::json mappingReport(const MappingResult& result, const Dataset& dataset
     j["map"]["observed_box_m"] = {{"min", {m.observed_box.min.x(), m.observed_box.min.y(), m.observed_box.min.z()}},
                                   {"max", {m.observed_box.max.x(), m.observed_box.max.y(), m.observed_box.max.z()}}};
   j["frames"] = frames;
+  j["interrupted"] = result.interrupted;  // Ctrl-C: `frames` holds the frames integrated before it
   return j;
 }
 

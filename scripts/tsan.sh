@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# ThreadSanitizer run of the streaming Mapper: builds only the core, the engine and the Mapper's stress
+# test (tests/mapper_stress_test.cpp) with -fsanitize=thread, then runs it; any reported race fails.
+# Environment: BUILD_DIR (build-tsan), JOBS, TSAN_REPEAT (3: runs of the test, each a new interleaving).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD_DIR="${BUILD_DIR:-build-tsan}"
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSONARMAP_TSAN=ON \
+      -DSONARMAP_BUILD_BENCHMARKS=OFF >/dev/null
+cmake --build "$BUILD_DIR" --target sonarmap_engine_stress -j "${JOBS:-$(nproc)}"
+# halt_on_error: the first race fails the run; the suppressions name only uninstrumented libraries.
+export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/scripts/tsan.supp ${TSAN_OPTIONS:-}"
+"$BUILD_DIR/tests/sonarmap_engine_stress" --gtest_repeat="${TSAN_REPEAT:-3}" --gtest_brief=1
