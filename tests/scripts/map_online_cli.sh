@@ -40,6 +40,12 @@ cmp -s "$WORK/b/occupied.ply" "$WORK/full/occupied.ply" || fail "--continue: fir
 cmp -s "$WORK/b.csv" "$WORK/full.csv" || fail "--continue: voxels (log-odds, counts) differ from the whole run"
 if "$SONARMAP" map "$WORK/rest" -o "$WORK/c" -q --continue "$WORK/nope.vdb" 2>"$WORK/err.txt"; then fail "--continue of a missing file succeeded"; fi
 
+# The memory bound (2 m, below the 5.3 m range: blocks are evicted to a temporary block store every
+# frame and reloaded) gives the same map.
+printf 'mapper:\n  max_block_distance_from_vehicle_m: 2\n' >"$WORK/bound.yaml"
+"$SONARMAP" map "$WORK/ds" -o "$WORK/bound" -q -c "$WORK/bound.yaml" >/dev/null
+cmp -s "$WORK/bound/occupied.ply" "$WORK/full/occupied.ply" || fail "memory bound: the map differs from the unbounded run"
+
 # Ctrl-C and checkpoints: frame 30 (0-based) is a named pipe; the run blocks there.
 STOP=30
 mkdir -p "$WORK/int"

@@ -5,7 +5,12 @@
 #include <mutex>
 #include <stdexcept>
 
+#include <unistd.h>
+
+#include <optional>
+
 #include "sonarmap/engine/mapper.h"
+#include "sonarmap/io/block_store_directory.h"
 #include "sonarmap/io/atomic_file.h"
 #include "sonarmap/io/csv.h"
 #include "sonarmap/io/esdf_file.h"
@@ -29,6 +34,20 @@ std::vector<int> frameLines(const Dataset& dataset) {
   return {};
 }
 
+struct TemporaryBlockDirectory {
+  std::string path = (std::filesystem::temp_directory_path() /
+                      ("sonarmap-blocks-" + std::to_string(::getpid()) + "-" +
+                       std::to_string(Clock::now().time_since_epoch().count())))
+                         .string();
+  TemporaryBlockDirectory() = default;
+  TemporaryBlockDirectory(const TemporaryBlockDirectory&) = delete;
+  TemporaryBlockDirectory& operator=(const TemporaryBlockDirectory&) = delete;
+  ~TemporaryBlockDirectory() {
+    std::error_code ec;
+    std::filesystem::remove_all(path, ec);
+  }
+};
+
 }  // namespace
 
 MappingResult runMapping(const Dataset& dataset, const MappingConfig& config, const ProgressCallback& progress,
@@ -49,7 +68,14 @@ MappingResult runMapping(const Dataset& dataset, const MappingConfig& config, co
   records.reserve(dataset.frames.size());
   std::mutex records_mutex;
   std::size_t applied = 0;
-  engine::Mapper mapper(online, dataset.sensors);
+  // With a memory bound, evicted blocks go to a temporary directory and come back for the result.
+  std::optional<TemporaryBlockDirectory> block_dir;
+  std::optional<DirectoryBlockStore> store;
+  if (online.mapper.max_block_distance_from_vehicle_m > 0.0) {
+    block_dir.emplace();
+    store.emplace(block_dir->path);
+  }
+  engine::Mapper mapper(online, dataset.sensors, store ? &*store : nullptr);
   if (options.initial_map) mapper.resetMap(std::move(*options.initial_map));
   mapper.setFrameCallback([&](const engine::FrameUpdate& u) {
     std::size_t done;
