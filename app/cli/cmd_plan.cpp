@@ -9,6 +9,7 @@
 #include "sonarmap/io/atomic_file.h"
 #include "sonarmap/io/map_file.h"
 #include "sonarmap/plan/planner.h"
+#include "sonarmap/sim/scene_yaml.h"
 
 namespace sonarmap::cli {
 namespace {
@@ -16,7 +17,7 @@ namespace {
 constexpr int kExitNoPath = 3;
 
 struct PlanCommand {
-  std::string map, start, goal, output, csv;
+  std::string map, start, goal, output, csv, ground_truth;
   plan::PlannerConfig planner;
   double radius = 0;
   EsdfOptions esdf;
@@ -56,6 +57,24 @@ int run(const PlanCommand& c) {
   j["raw_waypoints"] = r.raw_waypoints;
   j["waypoints"] = nlohmann::json::array();
   for (const Vec3& p : r.path) j["waypoints"].push_back(point(p));
+  if (!c.ground_truth.empty() && r.success()) {
+    // The simulator's true geometry: distance to the nearest true surface, every half voxel.
+    const sim::Scene scene = sim::loadScene(c.ground_truth + "/ground_truth/scene.yaml");
+    double lo = std::numeric_limits<double>::infinity(), sum = 0;
+    std::size_t n = 0, inside = 0;
+    plan::samplePolyline(r.path, 0.5 * field.voxelSize(), [&](const Vec3& p) {
+      const bool solid = scene.insideSolid(p);
+      const double d = solid ? -scene.distanceToSurface(p) : scene.distanceToSurface(p);
+      lo = std::min(lo, d);
+      sum += d;
+      ++n;
+      inside += solid;
+    });
+    j["true_clearance_m"] = {{"min", lo}, {"mean", n ? sum / static_cast<double>(n) : 0.0}, {"samples", n}, {"inside_solid", inside},
+                             {"at_least_radius", lo >= pc.radius}, {"scene", c.ground_truth + "/ground_truth/scene.yaml"}};
+    std::cout << "true clearance (ground truth): min " << lo << " m, mean " << (n ? sum / static_cast<double>(n) : 0.0) << " m"
+              << (lo >= pc.radius ? " (>= R)" : " (BELOW R)") << "\n";
+  }
   if (!c.csv.empty())
     io::writeFileAtomically(c.csv, [&](std::ostream& o) {
       o << "x,y,z\n" << std::setprecision(10);
@@ -82,6 +101,8 @@ const bool registered = registerCommand(
       sub.add_option("--margin", c->planner.margin, "Clearance kept beyond R (m): valid where ESDF >= R + margin")->capture_default_str();
       sub.add_option("-o,--output", c->output, "PATH.json: success, length, straight-line length, clearance, time, waypoints")->required();
       sub.add_option("--csv", c->csv, "Also write the waypoints as CSV (x,y,z)");
+      sub.add_option("--ground-truth", c->ground_truth,
+                     "Simulated DATASET: also report the path's true clearance to its ground_truth/scene.yaml (every half voxel)");
       sub.add_flag_function("--no-smoothing", [c](std::int64_t) { c->planner.smooth = false; }, "Keep the raw A* voxel path");
       c->esdf.add(sub, true);
       return [c] { return run(*c); };

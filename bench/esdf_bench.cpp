@@ -1,0 +1,129 @@
+// ESDF and planner on the simulated scenarios (one core: tbb::global_control 1 thread).
+//
+//   BM_EsdfIncremental/<scenario>/<voxel mm>/<local radius m>
+//       maps the scenario frame by frame (io::runMapping, untimed) and times EsdfMap::update after
+//       every frame; one iteration = the whole mission. Counters: median and worst frame (ms),
+//       changed voxels per second (class changes + newly allocated voxels / ESDF time).
+//   BM_EsdfBatch/bridge/100   EsdfMap::rebuild of the whole 0.1 m bridge map; voxels per second.
+//   BM_PlanBridge             the bridge passage of docs/esdf_planning.md on that ESDF.
+// The datasets are simulated once into $TMPDIR/sonarmap_bench_<scenario> (seconds; kept for reuse).
+// Heavy: run these alone, e.g. --benchmark_filter=Esdf.
+#include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <memory>
+
+#include "sonarmap/esdf/esdf_map.h"
+#include "sonarmap/io/dataset.h"
+#include "sonarmap/io/mapping_pipeline.h"
+#include "sonarmap/plan/planner.h"
+#include "sonarmap/sim/scenario.h"
+
+namespace {
+
+using namespace sonarmap;
+namespace fs = std::filesystem;
+
+const io::Dataset& dataset(const std::string& scenario) {
+  static std::map<std::string, io::Dataset> cache;
+  auto it = cache.find(scenario);
+  if (it != cache.end()) return it->second;
+  const fs::path dir = fs::temp_directory_path() / ("sonarmap_bench_" + scenario);
+  if (!fs::exists(dir / "dataset.yaml")) {
+    sim::Scenario s = sim::loadScenario(scenario);
+    sim::simulateDataset(s, dir.string());
+  }
+  return cache.emplace(scenario, io::readDataset(dir.string())).first->second;
+}
+
+io::MappingConfig mappingConfig(const std::string& scenario, double voxel) {
+  io::MappingConfig c;
+  c.map.voxel_size = voxel;
+  (void)scenario;
+  return c;
+}
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+void BM_EsdfIncremental(benchmark::State& state, const std::string& scenario) {
+  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  const double voxel = static_cast<double>(state.range(0)) / 1000.0;
+  esdf::EsdfConfig ec;
+  ec.local_radius = static_cast<double>(state.range(1));
+  const io::Dataset& d = dataset(scenario);
+  for (auto _ : state) {
+    std::optional<esdf::EsdfMap> field;
+    std::optional<Vec3> last;
+    std::vector<double> frame_s;
+    std::uint64_t changed = 0;
+    io::runMapping(d, mappingConfig(scenario, voxel), {}, [&](const map::OccupancyMap& m, const io::FrameRecord& f, const Pose& pose) {
+      const auto t0 = std::chrono::steady_clock::now();
+      if (!field) field.emplace(m, ec);
+      const Vec3 p = pose.position();
+      field->addTrackSegment(last.value_or(p), p);
+      last = p;
+      changed += field->update(f.stats.touched_blocks, p).changed_voxels;
+      frame_s.push_back(secondsSince(t0));
+    });
+    std::sort(frame_s.begin(), frame_s.end());
+    double total = 0;
+    for (double s : frame_s) total += s;
+    state.SetIterationTime(total);
+    state.counters["frames"] = static_cast<double>(frame_s.size());
+    state.counters["median_frame_ms"] = 1e3 * frame_s[frame_s.size() / 2];
+    state.counters["worst_frame_ms"] = 1e3 * frame_s.back();
+    state.counters["changed_Mvoxels_per_s"] = static_cast<double>(changed) / total / 1e6;
+    state.counters["changed_voxels_per_frame"] = static_cast<double>(changed) / static_cast<double>(frame_s.size());
+  }
+}
+BENCHMARK_CAPTURE(BM_EsdfIncremental, lakebed, std::string("lakebed"))
+    ->Args({100, 0})->Args({50, 0})->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_EsdfIncremental, bridge, std::string("bridge"))
+    ->Args({100, 0})->Args({100, 10})->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
+
+// The bridge map at 0.1 m with its track, built once.
+struct BridgeMap {
+  io::MappingResult result;
+};
+const BridgeMap& bridgeMap() {
+  static const BridgeMap b{io::runMapping(dataset("bridge"), mappingConfig("bridge", 0.1))};
+  return b;
+}
+
+void BM_EsdfBatch(benchmark::State& state) {
+  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  const BridgeMap& b = bridgeMap();
+  std::uint64_t voxels = 0;
+  for (auto _ : state) {
+    esdf::EsdfMap field(b.result.map, {});
+    for (size_t i = 1; i < b.result.track.size(); ++i) field.addTrackSegment(b.result.track[i - 1], b.result.track[i]);
+    voxels = field.rebuild().changed_voxels;
+  }
+  state.counters["voxels"] = static_cast<double>(voxels);
+  state.counters["voxels_per_s"] = benchmark::Counter(static_cast<double>(voxels), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_EsdfBatch)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+void BM_PlanBridge(benchmark::State& state) {
+  const BridgeMap& b = bridgeMap();
+  esdf::EsdfMap field(b.result.map, {});
+  for (size_t i = 1; i < b.result.track.size(); ++i) field.addTrackSegment(b.result.track[i - 1], b.result.track[i]);
+  field.rebuild();
+  // docs/esdf_planning.md: the passage between pylons 4 and 5, over the berm.
+  const Vec3 start(30.0, 6.25, -3.5), goal(80.0, 6.25, -3.5);
+  plan::PlannerConfig pc;
+  for (auto _ : state) {
+    const plan::PlanResult r = plan::planPath(field, start, goal, pc);
+    if (!r.success()) state.SkipWithError(r.message.c_str());
+    benchmark::DoNotOptimize(r.length);
+  }
+}
+BENCHMARK(BM_PlanBridge)->Unit(benchmark::kMillisecond);
+
+}  // namespace
