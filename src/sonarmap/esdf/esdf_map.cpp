@@ -96,8 +96,11 @@ void EsdfMap::rebind(const map::OccupancyMap& occupancy) {
 }
 
 bool EsdfMap::classOf(const Index3& voxel, const EsdfVoxel* stored) const {
+  return classOf(occupancy_->layer().findVoxel(voxel), stored);
+}
+
+bool EsdfMap::classOf(const map::OccupancyVoxel* v, const EsdfVoxel* stored) const {
   if (stored && stored->on_track) return false;
-  const map::OccupancyVoxel* v = occupancy_->layer().findVoxel(voxel);
   const map::Occupancy c = v ? occupancy_->classify(*v) : map::Occupancy::kUnknown;
   if (c == map::Occupancy::kOccupied) return true;
   if (c == map::Occupancy::kFree) return false;
@@ -227,6 +230,7 @@ EsdfUpdateStats EsdfMap::rebuild() {
   const int n = layer_.blockSize();
   for (const Index3& bi : order) {
     Block* block = layer_.findBlock(bi);
+    const auto* occupancy_block = occupancy_->layer().findBlock(bi);  // same block size: same local index
     const Index3 origin = layer_.blockOrigin(bi);
     for (int z = 0; z < n; ++z)
       for (int y = 0; y < n; ++y)
@@ -234,7 +238,7 @@ EsdfUpdateStats EsdfMap::rebuild() {
           const Index3 v(origin.x() + x, origin.y() + y, origin.z() + z);
           const auto local = static_cast<std::uint32_t>(block->linearIndex(x, y, z));
           EsdfVoxel& e = block->voxels()[local];
-          e.obstacle = classOf(v, &e);
+          e.obstacle = classOf(occupancy_block ? &occupancy_block->voxels()[local] : nullptr, &e);
           e.dist2 = EsdfVoxel::kNone;
           all.push_back({block, local, v});
         }
@@ -290,6 +294,7 @@ EsdfUpdateStats EsdfMap::process(bool everywhere, const std::optional<Vec3>& veh
       fresh = fresh_.erase(bi) > 0;
     }
     ++stats.blocks_checked;
+    const auto* occupancy_block = occupancy_->layer().findBlock(bi);
     const Index3 origin = layer_.blockOrigin(bi);
     for (int z = 0; z < n; ++z)
       for (int y = 0; y < n; ++y)
@@ -297,7 +302,7 @@ EsdfUpdateStats EsdfMap::process(bool everywhere, const std::optional<Vec3>& veh
           const Index3 v(origin.x() + x, origin.y() + y, origin.z() + z);
           const auto local = static_cast<std::uint32_t>(block->linearIndex(x, y, z));
           EsdfVoxel& e = block->voxels()[local];
-          const bool cls = classOf(v, &e);
+          const bool cls = classOf(occupancy_block ? &occupancy_block->voxels()[local] : nullptr, &e);
           if (!fresh && cls == (e.obstacle != 0)) continue;
           e.obstacle = cls;
           e.dist2 = EsdfVoxel::kNone;

@@ -135,6 +135,7 @@ class EsdfMap {
   };
 
   bool classOf(const Index3& voxel, const EsdfVoxel* stored) const;
+  bool classOf(const map::OccupancyVoxel* occupancy, const EsdfVoxel* stored) const;  // nullptr: unallocated
   bool virtualClass() const { return config_.unknown_is_occupied; }
   EsdfUpdateStats process(bool everywhere, const std::optional<Vec3>& vehicle);
   void propagate(std::vector<QueueItem>& changed, EsdfUpdateStats& stats);
