@@ -62,7 +62,8 @@ void BM_EsdfIncremental(benchmark::State& state, const std::string& scenario) {
     std::optional<Vec3> last;
     std::vector<double> frame_s;
     std::uint64_t changed = 0;
-    io::runMapping(d, mappingConfig(scenario, voxel), {}, [&](const map::OccupancyMap& m, const io::FrameRecord& f, const Pose& pose) {
+    io::MappingRunOptions options;
+    options.on_frame = [&](const map::OccupancyMap& m, const io::FrameRecord& f, const Pose& pose) {
       const auto t0 = std::chrono::steady_clock::now();
       if (!field) field.emplace(m, ec);
       const Vec3 p = pose.position();
@@ -70,7 +71,8 @@ void BM_EsdfIncremental(benchmark::State& state, const std::string& scenario) {
       last = p;
       changed += field->update(f.stats.touched_blocks, p).changed_voxels;
       frame_s.push_back(secondsSince(t0));
-    });
+    };
+    io::runMapping(d, mappingConfig(scenario, voxel), {}, options);
     std::sort(frame_s.begin(), frame_s.end());
     double total = 0;
     for (double s : frame_s) total += s;
