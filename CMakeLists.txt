@@ -17,6 +17,9 @@ option(SONARMAP_TSAN "Build with ThreadSanitizer (scripts/tsan.sh builds only th
 option(SONARMAP_BUILD_TESTS "Build the tests" ON)
 option(SONARMAP_BUILD_BENCHMARKS "Build the benchmarks" ON)
 option(SONARMAP_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
+# The `sonarmap` Python module (pybind11); skipped with a message when pybind11 or Python is absent,
+# and in the sanitizer build (a sanitized extension does not load into a plain interpreter).
+option(SONARMAP_BUILD_PYTHON "Build the sonarmap Python module (needs pybind11)" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -28,6 +31,7 @@ include(cmake/SonarmapDependencies.cmake)
 
 add_subdirectory(src)
 add_subdirectory(app)
+add_subdirectory(python)
 if(SONARMAP_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

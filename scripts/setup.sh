@@ -14,7 +14,10 @@ PACKAGES=(
   libgeographiclib-dev                        # lat/lon -> local tangent plane
   libembree-dev libassimp-dev                 # simulator ray casting, meshes
   clang libclang-rt-14-dev                    # libFuzzer targets
-  python3 python3-numpy                       # checks of .npy outputs in tests
+  python3 python3-numpy                       # checks of .npy outputs in tests; the Python module's arrays
+  python3-dev pybind11-dev python3-pybind11   # the sonarmap Python module (python/, docs/python.md)
+  python3-pytest                              # its tests (python/tests, run through CTest)
+  python3-matplotlib                          # the Python example's slice plot (tested headless)
   nodejs chromium                             # report.html: esbuild bundles three.js; browser test (headless Chromium)
 )
 

@@ -28,3 +28,15 @@ foreach(script IN LISTS script_tests)
   # Exit code 77 marks a script that does not apply to this build (ctest reports it as skipped).
   set_tests_properties(script.${name} PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
 endforeach()
+
+# pytest tests of the Python module, one CTest per file. They run against the module in the build
+# tree (PYTHONPATH) and exit 77 (skipped) with the reason when the module was not built (no
+# pybind11, sanitizer build) or pytest/numpy are missing.
+file(GLOB python_tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/tests/test_*.py)
+foreach(test_file IN LISTS python_tests)
+  get_filename_component(name ${test_file} NAME_WE)
+  add_test(NAME python.${name}
+           COMMAND bash ${PROJECT_SOURCE_DIR}/python/tests/run_pytest.sh ${test_file} $<TARGET_FILE:sonarmap_cli> ${PROJECT_SOURCE_DIR}
+                   "${SONARMAP_PYTHON_EXECUTABLE}" "${SONARMAP_PYTHON_MODULE_DIR}" "${SONARMAP_PYTHON_SKIP_REASON}")
+  set_tests_properties(python.${name} PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+endforeach()

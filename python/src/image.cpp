@@ -1,0 +1,83 @@
+// sonarmap.image: preprocessing of polar images (flooring, k × k pooling: source A ch. 4), and the
+// Cartesian fan ↔ polar resampling. After preprocessing every non-zero pixel is one return.
+#include "bindings.h"
+#include "sonarmap/image/fan_resample.h"
+#include "sonarmap/image/preprocess.h"
+
+namespace sonarmap::python {
+
+void bindImage(py::module_& m) {
+  py::enum_<PoolingMode>(m, "PoolingMode", "How a k × k block of pixels pools into one: average, max or a percentile.")
+      .value("AVERAGE", PoolingMode::kAverage)
+      .value("MAX", PoolingMode::kMax)
+      .value("PERCENTILE", PoolingMode::kPercentile);
+
+  py::class_<PreprocessConfig>(m, "PreprocessConfig", R"doc(Image preprocessing of source A (ch. 4): flooring, then
+k × k pooling. Ragged edges pool over the pixels that exist (the output has ceil(rows/k) × ceil(cols/k)
+pixels; SonarDescription.downsampled(k) describes it).)doc")
+      .def(py::init<>(), "The documented defaults (`sonarmap config --defaults`).")
+      .def_readwrite("floor_threshold", &PreprocessConfig::floor_threshold,
+                     "Intensities below it become 0; 0 keeps everything. Raw units: 30 suits 8-bit images; "
+                     "16-bit sonars need their own value (e.g. 30·257).")
+      .def_readwrite("downsample", &PreprocessConfig::downsample, "Pooling factor k; 1 = no pooling (default 2).")
+      .def_readwrite("pooling", &PreprocessConfig::pooling, "Pooling mode (default PERCENTILE).")
+      .def_readwrite("percentile", &PreprocessConfig::percentile, "For percentile pooling, in [0, 100] (default 80, source A).")
+      .def("validate", &PreprocessConfig::validate, "Raises ValueError naming the field.");
+
+  m.def("floor_image",
+        [](const py::array& image, double threshold) { return arrayFromImage(floorImage(imageFromArray(image), threshold)); },
+        py::arg("image"), py::arg("threshold"),
+        "Flooring [A 4.1]: intensities below `threshold` become 0. Returns a float32 image.");
+  m.def("pool_image",
+        [](const py::array& image, int factor, PoolingMode mode, double percentile) {
+          return arrayFromImage(poolImage(imageFromArray(image), factor, mode, percentile));
+        },
+        py::arg("image"), py::arg("factor"), py::arg("mode") = PoolingMode::kPercentile, py::arg("percentile") = 80.0,
+        "k × k pooling [A 4.2] (percentiles interpolate linearly between order statistics, as NumPy's default). "
+        "Returns a float32 image of ceil(rows/k) × ceil(cols/k).");
+  m.def("preprocess_image",
+        [](const py::array& image, const PreprocessConfig& config) {
+          return arrayFromImage(preprocessImage(imageFromArray(image), config));
+        },
+        py::arg("image"), py::arg("config") = PreprocessConfig(),
+        "Flooring then pooling of a raw polar image (uint8/uint16/float array, rows = range bins, columns = "
+        "beams). Returns the float32 image whose non-zero pixels are the returns the sensor model uses.");
+  m.def("detect_returns",
+        [](const py::array& image, const PreprocessConfig& config) {
+          const PolarImage pre = preprocessImage(imageFromArray(image), config);
+          py::array_t<bool> out({static_cast<py::ssize_t>(pre.rows()), static_cast<py::ssize_t>(pre.cols())});
+          bool* o = out.mutable_data();
+          for (size_t i = 0; i < pre.data().size(); ++i) o[i] = pre.data()[i] != 0.0f;
+          return out;
+        },
+        py::arg("image"), py::arg("config") = PreprocessConfig(),
+        "The detections of a raw image: a boolean mask of the preprocessed image's returns (its non-zero pixels), "
+        "at the preprocessed size.");
+
+  py::class_<FanGeometry>(m, "FanGeometry", R"doc(Geometry of a Cartesian fan image: the sonar looks up the image;
+pixel (row, col) is the sensor-frame point x = (apex_row - row)·m, y = (apex_col - col)·m in the
+sonar's x-y plane (m = metres_per_pixel).)doc")
+      .def(py::init<>())
+      .def_readwrite("rows", &FanGeometry::rows, "image height, pixels")
+      .def_readwrite("cols", &FanGeometry::cols, "image width, pixels")
+      .def_readwrite("apex_row", &FanGeometry::apex_row, "fractional row of the sonar")
+      .def_readwrite("apex_col", &FanGeometry::apex_col, "fractional column of the sonar")
+      .def_readwrite("metres_per_pixel", &FanGeometry::metres_per_pixel, "isotropic pixel size, m")
+      .def("validate", &FanGeometry::validate, "Raises ValueError naming the field.")
+      .def_static("enclosing", &FanGeometry::enclosing, py::arg("sonar"), py::arg("metres_per_pixel"),
+                  "The smallest image at this pixel size holding the whole fan of `sonar`.");
+  m.def("fan_to_polar",
+        [](const py::array& fan, const FanGeometry& g, const SonarDescription& sonar, float outside) {
+          return arrayFromImage(fanToPolar(imageFromArray(fan), g, sonar, outside));
+        },
+        py::arg("fan"), py::arg("geometry"), py::arg("sonar"), py::arg("outside") = 0.0f,
+        "Resamples a Cartesian fan image to the sonar's polar layout through its bearing table (bilinear).");
+  m.def("polar_to_fan",
+        [](const py::array& polar, const SonarDescription& sonar, const FanGeometry& g, float outside) {
+          return arrayFromImage(polarToFan(imageFromArray(polar), sonar, g, outside));
+        },
+        py::arg("polar"), py::arg("sonar"), py::arg("geometry"), py::arg("outside") = 0.0f,
+        "Resamples a polar image to a Cartesian fan image for display (bilinear; `outside` beyond the field of view).");
+}
+
+}  // namespace sonarmap::python
