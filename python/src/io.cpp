@@ -120,8 +120,9 @@ The GIL is released meanwhile.)doc");
         [](const io::MappingResult& r, const io::Dataset& d, const io::MappingConfig& c, const std::string& out, bool voxels_csv) {
           io::writeMappingOutputs(r, d, c, out, {voxels_csv});
         },
-        py::arg("result"), py::arg("dataset"), py::arg("config"), py::arg("out_dir"), py::arg("voxels_csv") = true,
-        "Writes OUT/map.vdb, occupied.ply, voxels.csv (unless voxels_csv=False) and run.json, each atomically.");
+        py::arg("result"), py::arg("dataset"), py::arg("config"), py::arg("out_dir"), py::arg("voxels_csv") = io::MappingOutputOptions{}.voxels_csv,
+        "Writes OUT/map.vdb, occupied.ply, run.json and, with voxels_csv=True (`sonarmap map --voxels-csv`), "
+        "voxels.csv, each atomically.");
 }
 
 }  // namespace sonarmap::python

@@ -52,7 +52,7 @@ def lakebed(tmp_path_factory):
 def lakebed_map(lakebed, tmp_path_factory):
     """`sonarmap map` of the lakebed dataset with the defaults: the output directory."""
     out = tmp_path_factory.mktemp("lakebed_map") / "out"
-    run_cli("map", lakebed, "-o", out, "--quiet", "--no-voxels-csv")
+    run_cli("map", lakebed, "-o", out, "--quiet")
     return str(out)
 
 

@@ -35,7 +35,7 @@ def test_two_sonars_with_a_config_file(tmp_path):
     cfg = tmp_path / "config.yaml"
     cfg.write_text("map:\n  voxel_size_m: 0.5\n")
     run_cli("simulate", "bridge", "-o", ds, "--frames", 2, "--quiet")
-    run_cli("map", ds, "-o", out, "-c", cfg, "--quiet", "--no-voxels-csv")
+    run_cli("map", ds, "-o", out, "-c", cfg, "--quiet")
     config = sonarmap.load_mapping_config(str(cfg))
     assert config.map.voxel_size == 0.5
     dataset = sonarmap.read_dataset(str(ds))
