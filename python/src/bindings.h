@@ -44,6 +44,7 @@ void bindIntegrate(py::module_& m);
 void bindIo(py::module_& m);
 void bindSim(py::module_& m);
 void bindEval(py::module_& m);
+void bindEsdf(py::module_& m);
 
 // A 2-D NumPy image → PolarImage (one conversion to float). Accepts uint8, uint16, float32 and
 // float64; anything else is a TypeError naming the dtype. Must be called with the GIL held.

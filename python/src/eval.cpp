@@ -85,9 +85,12 @@ planes (optionally solid below), solid boxes and solid vertical cylinders, with 
       .def_readwrite("probability_threshold", &eval::MetricsConfig::probability_threshold,
                      "P in (0.5, 1); None: the map's own classify() threshold")
       .def_readwrite("surface_sample_fraction", &eval::MetricsConfig::surface_sample_fraction, "surface sample spacing / voxel edge (≤ 0.5)")
-      .def_readwrite("artefact_distance", &eval::MetricsConfig::artefact_distance, "m from every surface beyond which an occupied voxel is an artefact")
-      .def_readwrite("localisation_radius", &eval::MetricsConfig::localisation_radius, "m, horizontal, around vertical_axis objects")
-      .def_readwrite("attribute_to_nearest_surface", &eval::MetricsConfig::attribute_to_nearest_surface)
+      .def_readwrite("surface_band", &eval::MetricsConfig::surface_band, "m; occupied voxels this close to a surface are 'surface' (default 0.3)")
+      .def_readwrite("near_band", &eval::MetricsConfig::near_band, "m; beyond it: 'phantom' outside solids, 'buried' inside (default 1)")
+      .def_readwrite("line_of_sight", &eval::MetricsConfig::line_of_sight, "recall counts only surface some frame had in line of sight")
+      .def_readwrite("occlusion_tolerance_voxels", &eval::MetricsConfig::occlusion_tolerance_voxels)
+      .def_readwrite("match_radius", &eval::MetricsConfig::match_radius, "m; a segment belongs to the nearest true object within this")
+      .def_readwrite("structure_extent", &eval::MetricsConfig::structure_extent, "m; wider objects are structures (no position error)")
       .def_readwrite("sweep_thresholds", &eval::MetricsConfig::sweep_thresholds, "probability thresholds of the PR sweep")
       .def("add_open_water", [](eval::MetricsConfig& c, const std::string& name, const Vec3& lo, const Vec3& hi) {
              c.open_water.push_back({name, boxFrom(lo, hi)});

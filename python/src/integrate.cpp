@@ -20,6 +20,10 @@ py::dict statsDict(const FrameStats& s) {
   d["returns"] = s.returns;
   d["blocks_touched"] = s.blocks_touched;
   d["voxels_updated"] = s.voxels_updated;
+  std::vector<std::int64_t> blocks;
+  for (const auto& b : s.touched_blocks) blocks.insert(blocks.end(), {b.x(), b.y(), b.z()});
+  const auto n = static_cast<py::ssize_t>(s.touched_blocks.size());
+  d["touched_blocks"] = arrayFromVector(std::move(blocks), {n, 3});  // for EsdfMap.update
   return d;
 }
 

@@ -21,7 +21,8 @@ def test_run_mapping_reproduces_the_cli_map_and_its_outputs(lakebed, lakebed_map
     assert len(result.frames) == len(dataset.frames) == 3
     assert_same_map(result.map, sonarmap.load_map(os.path.join(lakebed_map, "map.vdb")))
     sonarmap.write_mapping_outputs(result, dataset, config, str(tmp_path), voxels_csv=False)
-    assert sorted(os.listdir(tmp_path)) == ["map.vdb", "occupied.ply", "run.json"]
+    assert "voxels.csv" not in os.listdir(tmp_path)
+    assert sorted(os.listdir(tmp_path)) == sorted(f for f in os.listdir(lakebed_map) if f != "voxels.csv")
     # The occupied-voxel export is the same file byte for byte.
     with open(tmp_path / "occupied.ply", "rb") as a, open(os.path.join(lakebed_map, "occupied.ply"), "rb") as b:
         assert a.read() == b.read()

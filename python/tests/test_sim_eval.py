@@ -40,9 +40,9 @@ def test_evaluate_map_equals_the_cli(lakebed, lakebed_map, tmp_path):
     ds = sonarmap.read_dataset(lakebed)
     frames = [sonarmap.FrameView(ds.sensor(f.sensor), ds.poses.at(f.time) * ds.sensor(f.sensor).mounting) for f in ds.frames]
     got = sonarmap.evaluate_map(m, scene, frames)
-    for key in ("precision", "recall", "f1", "occupied", "true_positive", "surface_voxels"):
-        assert got["classification"][key] == want["classification"][key], key
-    assert got["classification"]["occupied"] > 0
+    for section in ("headline", "classes", "recall"):
+        assert got[section] == want[section], section
+    assert got["classes"]["occupied"] > 0
     pts = m.occupied_voxels()["centre"][:50]
     assert (scene.distance_to_surface(pts) >= 0).all()
 
