@@ -1,5 +1,5 @@
-// sonarmap demo: the whole chain on the built-in bridge scene (source B's pylons and berm, a
-// horizontal and a vertical sonar): simulate → map at the defaults → ESDF → plan from the start of
+// sonarmap demo: the whole chain on a built-in scene (the lakebed by default; the bridge, source B's
+// pylons and berm seen by a horizontal and a vertical sonar, with --scenario bridge): simulate → map at the defaults → ESDF → plan from the start of
 // the vehicle's track to its end → evaluate against the ground truth → DIR/report.html. Each step is
 // the sub-command a user would run, with its own checks.
 #include <unistd.h>
@@ -18,8 +18,11 @@ namespace {
 
 struct DemoCommand {
   std::string output = "sonarmap_demo";
-  std::string scenario = "bridge";
-  int frames = 0;  // 0 = the scenario's
+  // The lakebed until issue 9's defaults land: at today's defaults the bridge's 16-bit images mark
+  // its whole field of view occupied (200 M voxels at 0.1 m), and the demo would take an hour and
+  // tens of GB. `--scenario bridge` runs it anyway.
+  std::string scenario = "lakebed";
+  int frames = 30;  // 0 = the scenario's
   bool quiet = false;
 };
 
@@ -79,12 +82,12 @@ int run(const DemoCommand& c) {
 }
 
 const bool registered = registerCommand(
-    "demo", "Simulate the bridge scene, map it at the defaults, build the ESDF, plan through it, evaluate, write DIR/report.html",
+    "demo", "Simulate a built-in scene (lakebed, 30 frames), map it at the defaults, build the ESDF, plan through it, evaluate, write DIR/report.html",
     [](CLI::App& sub) -> std::function<int()> {
       auto c = std::make_shared<DemoCommand>();
       sub.add_option("-o,--output", c->output, "Output folder (dataset/, map/, report.html)");
-      sub.add_option("--scenario", c->scenario, "Built-in scenario or scenario YAML (default bridge)");
-      sub.add_option("--frames", c->frames, "Frames to simulate (default: the scenario's)")->check(CLI::NonNegativeNumber);
+      sub.add_option("--scenario", c->scenario, "Built-in scenario or scenario YAML (lakebed; bridge once issue 9's defaults land)");
+      sub.add_option("--frames", c->frames, "Frames to simulate (0 = the scenario's own count)")->check(CLI::NonNegativeNumber);
       sub.add_flag("-q,--quiet", c->quiet, "Only the final line");
       return [c] { return run(*c); };
     });
