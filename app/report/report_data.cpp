@@ -212,25 +212,31 @@ json objectsJson(const std::string& dataset_dir) {
   return objects;
 }
 
-// A polar image for display: rows = range bins with the nearest at the bottom; grey scaled to the
-// image's 99.5th percentile so speckle does not wash out the picture.
+// A polar image as grey RGB for display, rows = range bins with the nearest at the bottom (as
+// sonar displays show it); `grey` maps a pixel value to 0…255.
+template <typename Grey>
+std::vector<std::uint8_t> polarRgb(const PolarImage& image, Grey grey) {
+  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(image.rows()) * static_cast<std::size_t>(image.cols()) * 3);
+  for (int i = 0; i < image.rows(); ++i)
+    for (int j = 0; j < image.cols(); ++j) {
+      const std::size_t px = (static_cast<std::size_t>(image.rows() - 1 - i) * static_cast<std::size_t>(image.cols()) + static_cast<std::size_t>(j)) * 3;
+      std::fill_n(rgb.begin() + static_cast<std::ptrdiff_t>(px), 3, grey(image.at(i, j)));
+    }
+  return rgb;
+}
+
+// Raw intensities scaled to the image's 99.5th percentile, so speckle does not wash out the picture;
+// `binary`: a detection mask (non-zero = white).
 std::vector<std::uint8_t> polarGrey(const PolarImage& image, bool binary) {
+  if (binary) return polarRgb(image, [](float v) { return static_cast<std::uint8_t>(v > 0 ? 255 : 0); });
   std::vector<float> sorted(image.data().begin(), image.data().end());
   float scale = 1.0f;
-  if (!binary && !sorted.empty()) {
+  if (!sorted.empty()) {
     const auto k = static_cast<std::ptrdiff_t>(0.995 * static_cast<double>(sorted.size() - 1));
     std::nth_element(sorted.begin(), sorted.begin() + k, sorted.end());
     scale = std::max(sorted[static_cast<std::size_t>(k)], 1e-6f);
   }
-  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(image.rows()) * static_cast<std::size_t>(image.cols()) * 3);
-  for (int i = 0; i < image.rows(); ++i)
-    for (int j = 0; j < image.cols(); ++j) {
-      const float v = image.at(i, j);
-      const auto g = static_cast<std::uint8_t>(binary ? (v > 0 ? 255 : 0) : std::lround(255.0f * std::min(1.0f, v / scale)));
-      const std::size_t px = (static_cast<std::size_t>(image.rows() - 1 - i) * static_cast<std::size_t>(image.cols()) + static_cast<std::size_t>(j)) * 3;
-      std::fill_n(rgb.begin() + static_cast<std::ptrdiff_t>(px), 3, g);
-    }
-  return rgb;
+  return polarRgb(image, [scale](float v) { return static_cast<std::uint8_t>(std::lround(255.0f * std::min(1.0f, v / scale))); });
 }
 
 json tensorJson(const model::ProbabilityTensor& t, const std::string& frame_label) {
@@ -256,16 +262,7 @@ json tensorJson(const model::ProbabilityTensor& t, const std::string& frame_labe
 
 // The Bayesian image P(I|det) / (P(I|det) + P(I|noise)) of a frame, 0…1 shown as black…white.
 std::vector<std::uint8_t> bayesGrey(const PolarImage& bayes) {
-  PolarImage scaled = bayes;
-  for (float& v : scaled.data()) v = std::clamp(v, 0.0f, 1.0f);
-  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(bayes.rows()) * static_cast<std::size_t>(bayes.cols()) * 3);
-  for (int i = 0; i < bayes.rows(); ++i)
-    for (int j = 0; j < bayes.cols(); ++j) {
-      const auto g = static_cast<std::uint8_t>(std::lround(255.0f * scaled.at(i, j)));
-      const std::size_t px = (static_cast<std::size_t>(bayes.rows() - 1 - i) * static_cast<std::size_t>(bayes.cols()) + static_cast<std::size_t>(j)) * 3;
-      std::fill_n(rgb.begin() + static_cast<std::ptrdiff_t>(px), 3, g);
-    }
-  return rgb;
+  return polarRgb(bayes, [](float v) { return static_cast<std::uint8_t>(std::lround(255.0f * std::clamp(v, 0.0f, 1.0f))); });
 }
 
 void addFrames(json& data, const io::Dataset& dataset, const io::MappingConfig& config, int count,
