@@ -22,6 +22,7 @@
 
 #include "sonarmap/geometry/pose.h"
 #include "sonarmap/image/polar_image.h"
+#include "sonarmap/integrate/tensor_integrator.h"
 #include "sonarmap/io/mapping_pipeline.h"
 #include "sonarmap/map/occupancy_map.h"
 
@@ -45,6 +46,10 @@ void bindIo(py::module_& m);
 void bindSim(py::module_& m);
 void bindEval(py::module_& m);
 void bindEsdf(py::module_& m);
+void bindEngine(py::module_& m);
+
+// A frame's stage times and counts (and its touched blocks as an (N, 3) int64 array) as a dict.
+py::dict frameStatsDict(const integrate::FrameStats& stats);
 
 // A 2-D NumPy image → PolarImage (one conversion to float). Accepts uint8, uint16, float32 and
 // float64; anything else is a TypeError naming the dtype. Must be called with the GIL held.

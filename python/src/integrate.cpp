@@ -6,12 +6,11 @@
 #include "sonarmap/integrate/tensor_integrator.h"
 
 namespace sonarmap::python {
-namespace {
 
 using integrate::FrameStats;
 using integrate::TensorIntegratorConfig;
 
-py::dict statsDict(const FrameStats& s) {
+py::dict frameStatsDict(const FrameStats& s) {
   py::dict d;
   d["preprocess_s"] = s.preprocess_s;
   d["tensor_s"] = s.tensor_s;
@@ -26,8 +25,6 @@ py::dict statsDict(const FrameStats& s) {
   d["touched_blocks"] = arrayFromVector(std::move(blocks), {n, 3});  // for EsdfMap.update
   return d;
 }
-
-}  // namespace
 
 void bindIntegrate(py::module_& m) {
   py::enum_<integrate::FreeSpaceMode>(m, "FreeSpaceMode", R"doc(Which voxels of the field of view get the free-space
@@ -69,7 +66,7 @@ blocks (TBB); the result does not depend on the number of threads.)doc")
                py::gil_scoped_release release;
                stats = t.integrate(map, sonar, world_from_sonar, image);
              }
-             return statsDict(stats);
+             return frameStatsDict(stats);
            },
            py::arg("map"), py::arg("sonar"), py::arg("world_from_sonar"), py::arg("raw_image"),
            R"doc(Integrates one RAW image (before preprocessing; uint8/uint16 array, rows = range bins,
@@ -111,7 +108,7 @@ shared map or into the sensor's layer. This is what `sonarmap map` runs frame by
                py::gil_scoped_release release;
                stats = t.integrate(index, world_from_robot, image);
              }
-             return statsDict(stats);
+             return frameStatsDict(stats);
            },
            py::arg("sensor"), py::arg("world_from_robot"), py::arg("raw_image"),
            "One raw image of sensor index `sensor` taken at vehicle pose H_IR (GIL released). Returns the frame's stats.")

@@ -52,6 +52,20 @@ void bindIo(py::module_& m) {
       .def_readwrite("clock_offset_s", &io::NavigationConfig::clock_offset_s, "t_nav = t_sonar + offset (s)")
       .def_readwrite("max_pose_gap_s", &io::NavigationConfig::max_pose_gap_s, "largest interval between the pose samples around a frame (s, default 1)");
 
+  py::enum_<engine::OverloadPolicy>(m, "OverloadPolicy", "What a full per-sensor queue of the Mapper does with one more frame.")
+      .value("DROP_OLDEST", engine::OverloadPolicy::kDropOldest, "drop the oldest waiting frame and count it (online)")
+      .value("BLOCK", engine::OverloadPolicy::kBlock, "push_frame waits for room; nothing is dropped (offline)");
+  py::class_<engine::MapperConfig>(m, "MapperConfig", "Queues, pose wait and memory bound of the streaming Mapper (the YAML's mapper: section).")
+      .def(py::init<>(), "The documented defaults.")
+      .def_readwrite("queue_capacity", &engine::MapperConfig::queue_capacity, "frames per sensor that may wait (default 8)")
+      .def_readwrite("overload", &engine::MapperConfig::overload, "OverloadPolicy (default DROP_OLDEST)")
+      .def_readwrite("max_pose_wait_s", &engine::MapperConfig::max_pose_wait_s,
+                     "stream time a frame waits for the pose after it before it is dropped (s, default 2)")
+      .def_readwrite("pose_history_s", &engine::MapperConfig::pose_history_s, "poses older than newest − this are forgotten (s; 0 keeps all)")
+      .def_readwrite("max_block_distance_from_vehicle_m", &engine::MapperConfig::max_block_distance_from_vehicle_m,
+                     "evict blocks farther than this from the vehicle (m; 0 = no bound)")
+      .def("validate", &engine::MapperConfig::validate, "Raises ValueError naming the field.");
+
   py::class_<io::MappingConfig>(m, "MappingConfig", R"doc(The one configuration of a mapping run: preprocessing, sensor
 model, integrator, map, navigation and fusion, with optional per-sensor overrides (the YAML of
 `sonarmap map -c`; `sonarmap config --defaults` documents every field).)doc")
@@ -60,6 +74,7 @@ model, integrator, map, navigation and fusion, with optional per-sensor override
       .def_readwrite("map", &io::MappingConfig::map, "OccupancyMapConfig")
       .def_readwrite("navigation", &io::MappingConfig::navigation, "NavigationConfig")
       .def_readwrite("fusion", &io::MappingConfig::fusion, "FusionMode")
+      .def_readwrite("mapper", &io::MappingConfig::mapper, "MapperConfig (the streaming Mapper only)")
       .def_readwrite("sensors", &io::MappingConfig::sensors, "per-sensor TensorIntegratorConfig overrides, by sensor id")
       .def("integrator_for", &io::MappingConfig::integratorFor, py::arg("id"), py::return_value_policy::reference_internal,
            "The config of sensor `id`: its override, or the global integrator config.")

@@ -21,7 +21,9 @@ Python bindings of the sonarmap C++ library (the same code as the `sonarmap` com
 * integrate: TensorIntegrator, MultiSensorIntegrator (the GIL is released while integrating);
 * io: datasets, mapping configs, PNG images, run_mapping (the `sonarmap map` pipeline);
 * sim, eval: the simulator and the map-quality metrics;
-* esdf, plan: EsdfMap (signed distance field) and plan_path (A* + shortcuts).
+* esdf, plan: EsdfMap (signed distance field) and plan_path (A* + shortcuts);
+* engine: Mapper, the streaming occupancy server (timestamped poses and frames in, queries while
+  it integrates on background threads).
 
 Conventions: lengths in metres, angles in radians; polar images have rows = range bins (row 0
 nearest) and columns = beams (column 0 = most negative azimuth); points are arrays whose last axis
@@ -39,4 +41,5 @@ sonarmap.PoseLookupError, with the messages the command line prints.)doc";
   bindEval(m);  // before sim: Scene derives from GroundTruthGeometry
   bindSim(m);
   bindEsdf(m);
+  bindEngine(m);
 }
