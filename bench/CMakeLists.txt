@@ -4,3 +4,12 @@ add_executable(sonarmap_bench ${bench_sources})
 target_link_libraries(sonarmap_bench PRIVATE sonarmap::sonarmap benchmark::benchmark benchmark::benchmark_main)
 set_target_properties(sonarmap_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 sonarmap_target_defaults(sonarmap_bench)
+
+# The planner comparison (grid A* against OMPL), where OMPL was found (src/CMakeLists.txt).
+if(SONARMAP_HAVE_OMPL)
+  find_package(CLI11 REQUIRED)
+  add_executable(sonarmap_plan_compare plan_compare.cpp)
+  target_link_libraries(sonarmap_plan_compare PRIVATE sonarmap::sonarmap sonarmap::plan_ompl CLI11::CLI11)
+  set_target_properties(sonarmap_plan_compare PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+  sonarmap_target_defaults(sonarmap_plan_compare)
+endif()

@@ -18,6 +18,7 @@ PACKAGES=(
   python3-dev pybind11-dev python3-pybind11   # the sonarmap Python module (python/, docs/python.md)
   python3-pytest                              # its tests (python/tests, run through CTest)
   python3-matplotlib                          # the Python example's slice plot (tested headless)
+  libompl-dev                                 # plan_ompl: OMPL's planners, compared with the grid planner (optional component)
   nodejs chromium                             # report.html: esbuild bundles three.js; browser test (headless Chromium)
 )
 

@@ -53,6 +53,20 @@ sonarmap_component(sim MODULES sim perf
                    PUBLIC_DEPS sonarmap::io sonarmap::eval
                    PRIVATE_DEPS embree assimp::assimp octomap)
 
+# plan_ompl: OMPL's sampling-based planners over the ESDF, to choose the planner by measurement
+# (bench/plan_compare.cpp, docs/esdf_planning.md). Optional: built where OMPL (libompl-dev) is found,
+# so OMPL and Boost never reach the core.
+find_package(ompl QUIET)
+if(OMPL_FOUND)
+  sonarmap_component(plan_ompl MODULES plan/ompl PUBLIC_DEPS sonarmap::core PRIVATE_DEPS ${OMPL_LIBRARIES})
+  # Only OMPL's own folder (its OMPL_INCLUDE_DIRS also lists /usr/include, which breaks include_next as -isystem).
+  target_include_directories(sonarmap_plan_ompl SYSTEM PRIVATE ${OMPL_INCLUDE_DIR})
+  message(STATUS "sonarmap plan_ompl: OMPL ${OMPL_VERSION}")
+else()
+  message(STATUS "sonarmap plan_ompl: skipped (OMPL not found; Debian: libompl-dev)")
+endif()
+set(SONARMAP_HAVE_OMPL ${OMPL_FOUND} PARENT_SCOPE)
+
 # sonarmap::sonarmap is everything.
 add_library(sonarmap INTERFACE)
 add_library(sonarmap::sonarmap ALIAS sonarmap)

@@ -13,6 +13,15 @@ sonarmap_target_defaults(sonarmap_tests)
 add_dependencies(sonarmap_tests sonarmap_cli)
 gtest_discover_tests(sonarmap_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+# OMPL's planners on the grid planner's test scene, where OMPL was found (src/CMakeLists.txt).
+if(SONARMAP_HAVE_OMPL)
+  add_executable(sonarmap_plan_ompl_tests ompl/plan_ompl_test.cpp)
+  target_link_libraries(sonarmap_plan_ompl_tests PRIVATE sonarmap::plan_ompl GTest::gtest GTest::gtest_main)
+  target_include_directories(sonarmap_plan_ompl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  sonarmap_target_defaults(sonarmap_plan_ompl_tests)
+  gtest_discover_tests(sonarmap_plan_ompl_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endif()
+
 # The Mapper's stress test alone, on the core and the engine only: scripts/tsan.sh builds just this
 # target under ThreadSanitizer (the same test also runs in sonarmap_tests).
 add_executable(sonarmap_engine_stress EXCLUDE_FROM_ALL mapper_stress_test.cpp)

@@ -46,20 +46,14 @@ std::string fmt(const Vec3& p) {
 class Validity {
  public:
   Validity(const esdf::EsdfMap& esdf, double required) : esdf_(esdf), required_(required) {}
+  bool voxel(const map::Index3& v) const { return validVoxel(esdf_, v, required_); }
+  bool segment(const Vec3& a, const Vec3& b) const { return isValidSegment(esdf_, a, b, required_); }
+
   // Only inside allocated blocks: outside them nothing is known (and the search stays bounded).
-  bool voxel(const map::Index3& v) const {
-    const auto& layer = esdf_.layer();
+  static bool validVoxel(const esdf::EsdfMap& esdf, const map::Index3& v, double required) {
+    const auto& layer = esdf.layer();
     if (!layer.findBlock(layer.voxelToBlock(v))) return false;
-    return esdf_.distance(v) >= required_;
-  }
-  bool point(const Vec3& p) const { return voxel(esdf_.layer().pointToVoxel(p)); }
-  bool segment(const Vec3& a, const Vec3& b) const {
-    const double step = 0.5 * esdf_.voxelSize();
-    const Vec3 d = b - a;
-    const int n = std::max(1, static_cast<int>(std::ceil(d.norm() / step)));
-    for (int k = 0; k <= n; ++k)
-      if (!point(a + d * (static_cast<double>(k) / n))) return false;
-    return true;
+    return esdf.distance(v) >= required;
   }
 
  private:
@@ -147,6 +141,19 @@ std::vector<Vec3> shortcut(const Validity& valid, std::vector<Vec3> path) {
 }
 
 }  // namespace
+
+bool isValidPoint(const esdf::EsdfMap& esdf, const Vec3& p, double required) {
+  return Validity::validVoxel(esdf, esdf.layer().pointToVoxel(p), required);
+}
+
+bool isValidSegment(const esdf::EsdfMap& esdf, const Vec3& a, const Vec3& b, double required) {
+  const double step = 0.5 * esdf.voxelSize();
+  const Vec3 d = b - a;
+  const int n = std::max(1, static_cast<int>(std::ceil(d.norm() / step)));
+  for (int k = 0; k <= n; ++k)
+    if (!isValidPoint(esdf, a + d * (static_cast<double>(k) / n), required)) return false;
+  return true;
+}
 
 std::string checkEndpoint(const esdf::EsdfMap& esdf, const Vec3& p, const PlannerConfig& config, const std::string& what) {
   if (!p.allFinite()) return what + " (" + fmt(p) + "): not a finite point";

@@ -67,6 +67,12 @@ PlanResult planPath(const esdf::EsdfMap& esdf, const Vec3& start, const Vec3& go
 template <class Fn>
 void samplePolyline(const std::vector<Vec3>& path, double step, Fn&& fn);
 
+// The planner's validity rule, for other planners over the same field (plan/ompl): the point's voxel
+// lies in an allocated block and its ESDF value is >= `required` (R + margin); a segment is valid
+// when every point sampled on it every half voxel is.
+bool isValidPoint(const esdf::EsdfMap& esdf, const Vec3& p, double required);
+bool isValidSegment(const esdf::EsdfMap& esdf, const Vec3& a, const Vec3& b, double required);
+
 // The ESDF clearance along a polyline, sampled every `step` metres.
 Clearance pathClearance(const esdf::EsdfMap& esdf, const std::vector<Vec3>& path, double step);
 double pathLength(const std::vector<Vec3>& path);
