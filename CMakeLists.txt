@@ -42,5 +42,7 @@ endif()
 if(SONARMAP_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
+# ROS 1 node, bags (only where ROS is found; SONARMAP_BUILD_ROS=AUTO|ON|OFF).
+add_subdirectory(ros)
 
 include(cmake/SonarmapInstall.cmake)

@@ -20,6 +20,10 @@ PACKAGES=(
   python3-matplotlib                          # the Python example's slice plot (tested headless)
   libompl-dev                                 # plan_ompl: OMPL's planners, compared with the grid planner (optional component)
   nodejs chromium                             # report.html: esbuild bundles three.js; browser test (headless Chromium)
+  # ROS 1 (ros/: bags, sonarmap_node and its roscore tests); the build skips ros/ without them.
+  libroscpp-dev librosbag-dev libtf2-ros-dev libsensor-msgs-dev libgeometry-msgs-dev libnav-msgs-dev
+  libvisualization-msgs-dev libstd-srvs-dev libdiagnostic-msgs-dev ros-core
+  python3-genmsg python3-gencpp               # gencpp: C++ headers of ros/msg (marine_acoustic_msgs)
 )
 
 missing=()

@@ -9,7 +9,10 @@
 #include <filesystem>
 #include <iostream>
 #include <optional>
+#include <memory>
+#include <stdexcept>
 
+#include "bag_input.h"
 #include "command.h"
 #include "esdf_options.h"
 #include "sonarmap/io/esdf_file.h"
@@ -26,6 +29,7 @@ struct MapCommand {
   std::size_t checkpoint_every = 0;
   bool quiet = false, voxels_csv = false, no_voxels_csv = false, esdf = false;
   EsdfOptions esdf_options;
+  BagInputOptions bag;
 };
 
 // `map --esdf`: the ESDF kept up to date after every frame (shared map), written as OUT/esdf.vdb.
@@ -72,6 +76,29 @@ struct InterruptScope {
   InterruptScope& operator=(const InterruptScope&) = delete;
 };
 
+// A bag is read through the same reader as `sonarmap convert`, into a temporary dataset that is
+// removed afterwards.
+struct BagDataset {
+  std::filesystem::path dir;
+  explicit BagDataset(const MapCommand& c) {
+    std::string tmpl = (std::filesystem::temp_directory_path() / "sonarmap-bag-XXXXXX").string();
+    if (!::mkdtemp(tmpl.data())) throw std::runtime_error("cannot create a temporary directory for " + c.dataset);
+    dir = tmpl;
+    try {
+      requireBagInput(c.dataset).convert(c.dataset, dir.string(), c.bag, 0, true);
+    } catch (...) {
+      std::filesystem::remove_all(dir);
+      throw;
+    }
+  }
+  ~BagDataset() {
+    std::error_code ignored;
+    std::filesystem::remove_all(dir, ignored);
+  }
+  BagDataset(const BagDataset&) = delete;
+  BagDataset& operator=(const BagDataset&) = delete;
+};
+
 void drawProgress(size_t done, size_t total) {
   constexpr int kWidth = 40;
   const int filled = total ? static_cast<int>(kWidth * done / total) : kWidth;
@@ -84,7 +111,9 @@ void drawProgress(size_t done, size_t total) {
 int run(const MapCommand& c) {
   if (c.format != "vdb") throw std::invalid_argument("--format " + c.format + ": the map file format is vdb (use `sonarmap export` for others)");
   const io::MappingConfig config = c.config.empty() ? io::MappingConfig{} : io::loadMappingConfig(c.config);
-  const io::Dataset dataset = io::readDataset(c.dataset);
+  std::unique_ptr<BagDataset> bag;
+  if (isBagPath(c.dataset)) bag = std::make_unique<BagDataset>(c);
+  const io::Dataset dataset = io::readDataset(bag ? bag->dir.string() : c.dataset);
   const bool bar = !c.quiet && ::isatty(STDERR_FILENO);
   IncrementalEsdf esdf;
   io::MappingRunOptions options;
@@ -147,7 +176,7 @@ const bool registered = registerCommand(
     "request); Ctrl-C stops after the frames in flight, writes what was integrated and exits 130",
     [](CLI::App& sub) -> std::function<int()> {
       auto c = std::make_shared<MapCommand>();
-      sub.add_option("dataset", c->dataset, "Dataset directory (dataset.yaml, poses.csv, frames.csv, images/)")->required();
+      sub.add_option("dataset", c->dataset, "Dataset directory (dataset.yaml, poses.csv, frames.csv, images/), or a ROS 1 .bag (see --image-topic)")->required();
       sub.add_option("-o,--output", c->output, "Output directory")->required();
       sub.add_option("-c,--config", c->config, "Mapping config YAML (see `sonarmap config --defaults`)");
       sub.add_option("--format", c->format, "Map file format (vdb)")->check(CLI::IsMember({"vdb"}));
@@ -166,6 +195,7 @@ const bool registered = registerCommand(
       sub.add_flag("--esdf", c->esdf,
                    "Keep the ESDF up to date after every frame (incrementally; with per-sensor layers once at the end) and write OUT/esdf.vdb");
       c->esdf_options.add(sub, false);
+      addBagOptions(sub, c->bag);
       return [c] { return run(*c); };
     });
 

@@ -32,7 +32,10 @@ class PolarImage {
     return n;
   }
 
-  bool operator==(const PolarImage&) const = default;
+  // Spelled out (not `= default`) so the header stays valid C++17: ROS 1's message headers do not
+  // compile as C++20, and ros/ includes this header from C++17 translation units.
+  bool operator==(const PolarImage& o) const { return rows_ == o.rows_ && cols_ == o.cols_ && data_ == o.data_; }
+  bool operator!=(const PolarImage& o) const { return !(*this == o); }
 
  private:
   static size_t checkedSize(int rows, int cols) {
