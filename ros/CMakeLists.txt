@@ -1,4 +1,4 @@
-# The ROS 1 parts of sonarmap: bag input for the CLI (the occupancy server node follows), and their tests.
+# The ROS 1 parts of sonarmap: bag input for the CLI, the occupancy server node, and their tests.
 # Built only where ROS 1 (as Debian 12 packages it) is found; skipped cleanly otherwise. Nothing here
 # is a dependency of the core, io or sim components.
 set(SONARMAP_BUILD_ROS AUTO CACHE STRING "Build the ROS 1 parts: AUTO (if found), ON (required), OFF")
@@ -81,6 +81,39 @@ file(GLOB ros_cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cp
 target_sources(sonarmap_cli PRIVATE ${ros_cli_sources})
 target_include_directories(sonarmap_cli PRIVATE ${PROJECT_SOURCE_DIR}/app/cli)
 target_link_libraries(sonarmap_cli PRIVATE sonarmap_ros)
+
+# The occupancy server, on the streaming Mapper (sonarmap::engine). OFF by default for now: it was
+# written against the Mapper's API before that landed on main and has not been built and run
+# against it there yet (its roscore tests skip while it is not built).
+option(SONARMAP_BUILD_ROS_NODE "Build sonarmap_node (needs the streaming Mapper)" OFF)
+if(SONARMAP_BUILD_ROS_NODE AND TARGET sonarmap::engine)
+  # The Mapper and the config parser behind a C++17 header (mapper_facade.h), built as C++20.
+  add_library(sonarmap_node_engine STATIC node/mapper_facade.cpp)
+  set_target_properties(sonarmap_node_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_link_libraries(sonarmap_node_engine PUBLIC sonarmap::engine sonarmap::io)
+  sonarmap_target_defaults(sonarmap_node_engine)
+  file(GLOB node_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/node/*.cpp)
+  list(REMOVE_ITEM node_sources ${CMAKE_CURRENT_SOURCE_DIR}/node/mapper_facade.cpp)
+  add_executable(sonarmap_node ${node_sources})
+  set_target_properties(sonarmap_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin
+                                                 CXX_STANDARD ${SONARMAP_ROS_CXX_STANDARD})
+  target_link_libraries(sonarmap_node PRIVATE sonarmap_ros sonarmap_node_engine)
+  sonarmap_target_defaults(sonarmap_node)
+  install(TARGETS sonarmap_node RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  # A ROS package folder (package.xml, launch/, config/, the node) for roslaunch: put
+  # build/ros_package on ROS_PACKAGE_PATH, or the installed share/ folder.
+  set(pkg_dir ${PROJECT_BINARY_DIR}/ros_package/sonarmap)
+  file(MAKE_DIRECTORY ${pkg_dir})
+  configure_file(package.xml ${pkg_dir}/package.xml COPYONLY)
+  file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/launch ${pkg_dir}/launch SYMBOLIC)
+  file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/config ${pkg_dir}/config SYMBOLIC)
+  file(CREATE_LINK ${PROJECT_BINARY_DIR}/bin/sonarmap_node ${pkg_dir}/sonarmap_node SYMBOLIC)
+  install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/sonarmap)
+  install(DIRECTORY launch config DESTINATION ${CMAKE_INSTALL_DATADIR}/sonarmap)
+  install(CODE "file(CREATE_LINK ../../bin/sonarmap_node \$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/sonarmap/sonarmap_node SYMBOLIC)")
+else()
+  message(STATUS "sonarmap: sonarmap_node not built (SONARMAP_BUILD_ROS_NODE=${SONARMAP_BUILD_ROS_NODE}; needs sonarmap::engine)")
+endif()
 
 if(SONARMAP_BUILD_TESTS)
   add_subdirectory(tests)

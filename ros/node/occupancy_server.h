@@ -1,0 +1,91 @@
+#pragma once
+// sonarmap_node: source A's occupancy server (A ch. 7.2) on the streaming Mapper. Input callbacks
+// (images, poses, tf) run on one thread and only check and push into the Mapper's bounded queues;
+// integration runs on the Mapper's threads; publishing, diagnostics and services run on a second ROS
+// callback queue, so a slow subscriber or a full resend never stalls the input. See ros/README.md.
+#include <marine_acoustic_msgs/ProjectedSonarImage.h>
+#include <nav_msgs/Odometry.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <ros/callback_queue.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Image.h>
+#include <std_srvs/Trigger.h>
+#include <tf2/buffer_core.h>
+#include <tf2_msgs/TFMessage.h>
+
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "input_counters.h"
+#include "node_config.h"
+#include "mapper_facade.h"
+#include "sonarmap/ros1/map_messages.h"
+
+namespace sonarmap::ros1 {
+
+class OccupancyServer {
+ public:
+  // Subscribes, advertises and starts the publishing thread. Throws std::invalid_argument for a bad
+  // configuration and std::runtime_error when mounting_from_tf cannot find a mounting in time.
+  OccupancyServer(ros::NodeHandle nh, ros::NodeHandle private_nh, NodeConfig config);
+  ~OccupancyServer();
+
+  // The counters as JSON (the ~stats service's message).
+  std::string statsJson() const;
+
+ private:
+  struct SensorState {
+    std::uint32_t last_seq = 0;
+    bool seen = false;
+    double last_time = -1.0;
+    std::size_t max_queued = 0;  // high-water mark of the Mapper's queue for this sensor
+  };
+
+  void onImage(std::size_t sensor, const sensor_msgs::ImageConstPtr& msg);
+  void onProjected(std::size_t sensor, const marine_acoustic_msgs::ProjectedSonarImageConstPtr& msg);
+  // Counts messages lost before the node saw them (header.seq gaps); every message of the topic.
+  void trackSequence(std::size_t sensor, const std_msgs::Header& header);
+  // Common checks (frame id, time order) and the push; `decode` builds the image.
+  template <class Decode>
+  void handleFrame(std::size_t sensor, const std_msgs::Header& header, Decode&& decode);
+  void onPoseStamped(const geometry_msgs::PoseStampedConstPtr& msg);
+  void onOdometry(const nav_msgs::OdometryConstPtr& msg);
+  void onTf(const tf2_msgs::TFMessageConstPtr& msg, bool is_static);
+  void pushPose(const ros::Time& stamp, const Pose& pose);
+  void report(InputProblem problem, const std::string& detail, std::uint64_t n = 1);
+
+  void publish(const ros::TimerEvent&);
+  void publishDiagnostics(const ros::TimerEvent&);
+  bool saveMap(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
+  bool loadMap(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
+  bool clearMap(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
+  bool stats(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
+
+  NodeConfig config_;
+  ros::NodeHandle nh_, pnh_;
+  std::unique_ptr<MapperFacade> mapper_;
+
+  // Input side (the global callback queue, one thread).
+  std::vector<ros::Subscriber> subscribers_;
+  tf2::BufferCore tf_buffer_;
+  double last_pose_time_ = -1.0;
+  mutable std::mutex sensor_mutex_;  // sensors_ is read by statsJson on the output thread
+  std::vector<SensorState> sensors_;
+  InputCounters problems_;
+
+  // Output side (its own callback queue and thread).
+  ros::CallbackQueue output_queue_;
+  std::unique_ptr<ros::AsyncSpinner> output_spinner_;
+  ros::Publisher cloud_pub_, cloud_updates_pub_, markers_pub_, diagnostics_pub_;
+  ros::Timer publish_timer_, diagnostics_timer_;
+  ros::ServiceServer save_srv_, load_srv_, clear_srv_, stats_srv_;
+  std::atomic<bool> full_resend_{true};
+  ros::Time last_full_cloud_;
+  ClassMarkers markers_;
+  std::uint64_t published_updates_ = 0, full_resends_ = 0;
+};
+
+}  // namespace sonarmap::ros1
