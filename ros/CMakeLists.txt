@@ -82,10 +82,8 @@ target_sources(sonarmap_cli PRIVATE ${ros_cli_sources})
 target_include_directories(sonarmap_cli PRIVATE ${PROJECT_SOURCE_DIR}/app/cli)
 target_link_libraries(sonarmap_cli PRIVATE sonarmap_ros)
 
-# The occupancy server, on the streaming Mapper (sonarmap::engine). OFF by default for now: it was
-# written against the Mapper's API before that landed on main and has not been built and run
-# against it there yet (its roscore tests skip while it is not built).
-option(SONARMAP_BUILD_ROS_NODE "Build sonarmap_node (needs the streaming Mapper)" OFF)
+# The occupancy server, on the streaming Mapper (sonarmap::engine); built wherever ROS 1 is found.
+option(SONARMAP_BUILD_ROS_NODE "Build sonarmap_node (needs the streaming Mapper)" ON)
 if(SONARMAP_BUILD_ROS_NODE AND TARGET sonarmap::engine)
   # The Mapper and the config parser behind a C++17 header (mapper_facade.h), built as C++20.
   add_library(sonarmap_node_engine STATIC node/mapper_facade.cpp)

@@ -24,6 +24,7 @@ PACKAGES=(
   libroscpp-dev librosbag-dev libtf2-ros-dev libsensor-msgs-dev libgeometry-msgs-dev libnav-msgs-dev
   libvisualization-msgs-dev libstd-srvs-dev libdiagnostic-msgs-dev ros-core
   python3-genmsg python3-gencpp               # gencpp: C++ headers of ros/msg (marine_acoustic_msgs)
+  python3-std-srvs python3-diagnostic-msgs    # rosservice call ~stats/~save_map and rostopic echo /diagnostics in the roscore tests
 )
 
 missing=()

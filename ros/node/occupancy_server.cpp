@@ -157,6 +157,7 @@ void OccupancyServer::trackSequence(std::size_t k, const std_msgs::Header& heade
     report(InputProblem::kTransportGap,
            config_.sonars[k].topic + ": header.seq jumped from " + std::to_string(st.last_seq) + " to " + std::to_string(header.seq),
            header.seq - st.last_seq - 1);
+  if (!st.seen) st.first_seq = header.seq;
   st.last_seq = header.seq;
   st.seen = true;
 }
@@ -291,6 +292,7 @@ std::string OccupancyServer::statsJson() const {
       const SensorQueueStats& q = s.sensors[k];
       j["sensors"][q.sensor] = {{"queued", q.queued},
                                 {"max_queued", sensors_[k].max_queued},
+                                {"first_seq", sensors_[k].first_seq},
                                 {"pushed", q.pushed},
                                 {"applied", q.applied},
                                 {"dropped_overload", q.dropped_overload},

@@ -39,6 +39,9 @@ class OccupancyServer {
  private:
   struct SensorState {
     std::uint32_t last_seq = 0;
+    // header.seq of the first message received: what was lost before it (e.g. the subscriber queue
+    // overflowing before the first callback) is invisible to the gap count, so ~stats reports it.
+    std::uint32_t first_seq = 0;
     bool seen = false;
     double last_time = -1.0;
     std::size_t max_queued = 0;  // high-water mark of the Mapper's queue for this sensor

@@ -2,8 +2,8 @@
 # sonarmap_node under overload and bad input, with a real roscore on loopback. Not timed: it asserts
 # counts. sonarmap_ros_flood publishes FRAMES images as fast as roscpp sends them (far above what the
 # node integrates), then every kind of bad input, then one valid frame. Asserted:
-#   * every image is accounted for: pushed + lost in transport (header.seq gaps) + rejected as bad
-#     input = images sent; every pushed frame is applied or counted as dropped (queue empty at the end);
+#   * every image is accounted for: pushed + lost in transport (header.seq gaps, and the seq of the
+#     first image received) + rejected as bad input = images sent; every pushed frame is applied or counted as dropped (queue empty at the end);
 #   * the Mapper queue never held more than mapper.queue_capacity frames, and drops were counted and
 #     reported (~stats and /diagnostics);
 #   * memory bounded: the node's peak RSS grew by less than 10 % of what holding every flooded
@@ -69,8 +69,10 @@ errors = []
 def check(cond, what):
     if not cond: errors.append(what)
 received = o["pushed"] + p["size_mismatch"] + p["unknown_sensor"] + p["frame_time_backwards"]
-check(received + p["transport_gap"] == sent["images_sent"],
-      f'images: pushed {o["pushed"]} + bad {received - o["pushed"]} + lost in transport {p["transport_gap"]} != sent {sent["images_sent"]}')
+# seq starts at 0: images lost before the first one the node received show as its first_seq.
+lost = p["transport_gap"] + o["first_seq"]
+check(received + lost == sent["images_sent"],
+      f'images: pushed {o["pushed"]} + bad {received - o["pushed"]} + lost in transport {p["transport_gap"]} + before the first {o["first_seq"]} != sent {sent["images_sent"]}')
 dropped = o["dropped_overload"] + o["dropped_pose_timeout"] + o["dropped_no_pose"]
 check(o["queued"] == 0 and o["applied"] + dropped == o["pushed"], f'pushed {o["pushed"]} != applied {o["applied"]} + dropped {dropped}')
 check(o["dropped_overload"] > 0, "no overload drops counted: the flood did not overload the node")
@@ -86,7 +88,7 @@ budget_kb = 0.10 * sent["flood_frames"] * frame_bytes / 1024
 check(hwm - rss_start < budget_kb, f'peak RSS grew {hwm - rss_start} kB, budget {budget_kb:.0f} kB (10 % of holding every frame)')
 check("dropped_overload" in diag and f'value: "{o["dropped_overload"]}"' in diag, "drops not in /diagnostics")
 print(f'flood {sent["flood_frames"]} frames: pushed {o["pushed"]}, applied {o["applied"]}, dropped (overload) {o["dropped_overload"]}, '
-      f'lost in transport {p["transport_gap"]}, max queued {o["max_queued"]} of {s["queue_capacity"]}; '
+      f'lost in transport {lost}, max queued {o["max_queued"]} of {s["queue_capacity"]}; '
       f'peak RSS +{hwm - rss_start} kB (budget {budget_kb:.0f} kB)')
 if errors:
     print("\n".join(errors)); sys.exit(1)

@@ -5,7 +5,7 @@
 
 ros_skip_unless_available() {
   local node="$1"
-  [ -x "$node" ] || { echo "skipped: $node not built (configure with -DSONARMAP_BUILD_ROS_NODE=ON; needs ROS 1 and the streaming Mapper)"; exit 77; }
+  [ -x "$node" ] || { echo "skipped: $node not built (needs ROS 1: scripts/setup.sh; and -DSONARMAP_BUILD_ROS_NODE=ON, the default)"; exit 77; }
   for tool in roscore rosparam rosservice rosbag; do
     command -v "$tool" >/dev/null || { echo "skipped: $tool not on PATH (install ROS 1: scripts/setup.sh)"; exit 77; }
   done
