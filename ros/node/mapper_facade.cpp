@@ -32,7 +32,9 @@ EngineStats MapperFacade::stats() const {
   out.latency_count = s.latency.count;
   out.latency_mean_s = s.latency.mean_s;
   out.latency_max_s = s.latency.max_s;
+  out.queued_mean_s = s.queued.mean_s;
   out.prepare_mean_s = s.prepare.mean_s;
+  out.wait_mean_s = s.wait.mean_s;
   out.apply_mean_s = s.apply.mean_s;
   out.resident_blocks = s.resident_blocks;
   out.stored_blocks = s.stored_blocks;

@@ -30,7 +30,9 @@ struct EngineStats {
   std::uint64_t poses = 0, poses_rejected = 0;
   std::size_t pose_buffer = 0;
   std::uint64_t latency_count = 0;
-  double latency_mean_s = 0, latency_max_s = 0, prepare_mean_s = 0, apply_mean_s = 0;  // push → applied, and two stages
+  // push → applied, and its stages (engine::FrameUpdate): queued, prepare, wait (for poses or the
+  // previous frame), apply.
+  double latency_mean_s = 0, latency_max_s = 0, queued_mean_s = 0, prepare_mean_s = 0, wait_mean_s = 0, apply_mean_s = 0;
   std::size_t resident_blocks = 0, stored_blocks = 0;
 };
 

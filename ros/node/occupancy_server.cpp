@@ -254,21 +254,26 @@ void OccupancyServer::publish(const ros::TimerEvent&) {
   const ros::Time now = ros::Time::now();
   bool full = full_resend_.exchange(false);
   const bool periodic = config_.full_cloud_period_s > 0 && (now - last_full_cloud_).toSec() >= config_.full_cloud_period_s;
+  const ros::WallTime t0 = ros::WallTime::now();
   std::vector<map::Index3> changed = mapper_->takeChangedBlocks();
   if (full || periodic) {
     const map::OccupancyMap all = mapper_->snapshot(false);
     cloud_pub_.publish(occupiedCloud(all, nullptr, config_.world_frame, now));
     last_full_cloud_ = now;
+    if (full) markers_pub_.publish(markers_.update(all, {}, true, config_.world_frame, now));
+    full_timing_.add((ros::WallTime::now() - t0).toSec());
     if (full) {
-      markers_pub_.publish(markers_.update(all, {}, true, config_.world_frame, now));
       ++full_resends_;
       return;
     }
   }
   if (changed.empty()) return;
+  const ros::WallTime t1 = ros::WallTime::now();
   const map::OccupancyMap part = mapper_->snapshotBlocks(changed);
   if (cloud_updates_pub_.getNumSubscribers() > 0) cloud_updates_pub_.publish(occupiedCloud(part, &changed, config_.world_frame, now));
   if (markers_pub_.getNumSubscribers() > 0) markers_pub_.publish(markers_.update(part, changed, false, config_.world_frame, now));
+  update_timing_.add((ros::WallTime::now() - t1).toSec());
+  updated_blocks_ += changed.size();
   ++published_updates_;
 }
 
@@ -286,6 +291,15 @@ std::string OccupancyServer::statsJson() const {
   j["latency_count"] = s.latency_count;
   j["published_updates"] = published_updates_;
   j["full_resends"] = full_resends_;
+  j["queued_mean_s"] = s.queued_mean_s;
+  j["prepare_mean_s"] = s.prepare_mean_s;
+  j["wait_mean_s"] = s.wait_mean_s;
+  j["apply_mean_s"] = s.apply_mean_s;
+  j["update_publish_mean_s"] = update_timing_.mean();
+  j["update_publish_max_s"] = update_timing_.max_s;
+  j["update_blocks_mean"] = published_updates_ ? static_cast<double>(updated_blocks_) / static_cast<double>(published_updates_) : 0.0;
+  j["full_publish_mean_s"] = full_timing_.mean();
+  j["full_publish_max_s"] = full_timing_.max_s;
   {
     const std::lock_guard lock(sensor_mutex_);
     for (std::size_t k = 0; k < s.sensors.size(); ++k) {
@@ -340,9 +354,14 @@ void OccupancyServer::publishDiagnostics(const ros::TimerEvent&) {
   kv("poses", s.poses);
   kv("latency_mean_s", s.latency_mean_s);
   kv("latency_max_s", s.latency_max_s);
+  kv("queued_mean_s", s.queued_mean_s);
   kv("prepare_mean_s", s.prepare_mean_s);
+  kv("wait_mean_s", s.wait_mean_s);
   kv("apply_mean_s", s.apply_mean_s);
   kv("resident_blocks", s.resident_blocks);
+  kv("update_publish_mean_s", update_timing_.mean());
+  kv("update_publish_max_s", update_timing_.max_s);
+  kv("full_publish_max_s", full_timing_.max_s);
   for (std::size_t p = 0; p < static_cast<std::size_t>(InputProblem::kCount); ++p)
     kv(std::string("input.") + toString(static_cast<InputProblem>(p)), problems_.get(static_cast<InputProblem>(p)));
   const std::uint64_t bad = problems_.total();

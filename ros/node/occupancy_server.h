@@ -13,6 +13,7 @@
 #include <tf2/buffer_core.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include <algorithm>
 #include <atomic>
 #include <memory>
 #include <mutex>
@@ -89,6 +90,16 @@ class OccupancyServer {
   ros::Time last_full_cloud_;
   ClassMarkers markers_;
   std::uint64_t published_updates_ = 0, full_resends_ = 0;
+  // Wall time of publish() (snapshot, messages, publish calls), s: incremental updates and full
+  // resends apart, and the changed blocks per update. Written and read on the output queue only.
+  struct Timing {
+    std::uint64_t count = 0;
+    double sum_s = 0, max_s = 0;
+    void add(double s) { ++count, sum_s += s, max_s = std::max(max_s, s); }
+    double mean() const { return count ? sum_s / static_cast<double>(count) : 0.0; }
+  };
+  Timing update_timing_, full_timing_;
+  std::uint64_t updated_blocks_ = 0;
 };
 
 }  // namespace sonarmap::ros1
