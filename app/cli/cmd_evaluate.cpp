@@ -19,7 +19,7 @@
 #include "sonarmap/io/atomic_file.h"
 #include "sonarmap/io/csv.h"
 #include "sonarmap/io/dataset.h"
-#include "sonarmap/io/map_file.h"
+#include "sonarmap/io/map_file_stream.h"
 #include "sonarmap/sim/scene_yaml.h"
 
 namespace sonarmap::cli {
@@ -178,6 +178,21 @@ class WithReferences final : public eval::GroundTruthGeometry {
   std::vector<eval::GroundTruthObject> objects_;
 };
 
+// The observed voxels of a map file, read slab by slab on every pass.
+class MapFileVoxels final : public eval::VoxelSource {
+ public:
+  explicit MapFileVoxels(const io::MapFileStream& file) : file_(file) {}
+  const map::OccupancyMapConfig& config() const override { return file_.config(); }
+  void forEachObserved(const eval::VoxelVisitor& visit) const override {
+    file_.forEachStoredVoxel([&](const map::Index3& i, const map::OccupancyVoxel& v) {
+      if (v.observations > 0) visit(i, v);
+    });
+  }
+
+ private:
+  const io::MapFileStream& file_;
+};
+
 std::vector<eval::GroundTruthObject> applyObjectsCsv(std::vector<eval::GroundTruthObject> objects, const std::string& path) {
   if (!fs::exists(path)) return objects;
   const io::CsvTable t = io::readCsv(path);
@@ -215,7 +230,9 @@ int run(EvaluateCommand& c) {
     throw std::invalid_argument(scene_path + ": missing; the dataset has no ground truth to evaluate against");
   const sim::Scene scene = sim::loadScene(scene_path);
   const WithReferences truth(scene, applyObjectsCsv(scene.objects(), gt_dir + "/objects.csv"));
-  const map::OccupancyMap map = io::loadMap(map_path);
+  // Streamed slab by slab, never loaded whole: bounded memory on maps of hundreds of millions of voxels.
+  const io::MapFileStream map_file(map_path);
+  const MapFileVoxels map(map_file);
 
   std::string frame_source;
   double clock_offset = 0.0;  // s, sonar time + offset = navigation time, as `sonarmap map` used it

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "sonarmap/io/atomic_file.h"
+#include "sonarmap/io/map_file_stream.h"
 
 namespace sonarmap::io {
 namespace {
@@ -96,21 +97,6 @@ void stampFileChecksumAs(const std::string& file, const std::string& name) {
   io.write(digits.data(), 16);
   io.flush();
   if (!io) throw std::runtime_error(name + ": cannot write the file checksum");
-}
-
-void verifyFileChecksum(const std::string& path) {
-  std::string bytes = readAll(path, path);
-  if (bytes.size() < 8 || bytes.compare(0, 4, "\x20\x42\x44\x56") != 0)
-    throw std::runtime_error(path + ": not an OpenVDB file (bad magic number)");
-  const size_t pos = checksumPosition(bytes);
-  if (pos == std::string::npos)
-    throw std::runtime_error(path + ": not a sonarmap map file, or truncated/corrupt (no '" + std::string(kFileChecksumKey) + "' metadata)");
-  const std::string stored = bytes.substr(pos, 16);
-  bytes.replace(pos, 16, kChecksumPlaceholder);
-  const std::string computed = hex64(fnvBytes(bytes));
-  if (stored != computed)
-    throw std::runtime_error(path + ": file checksum mismatch (stored " + stored + ", computed " + computed +
-                             "): the file is corrupt or truncated");
 }
 
 bool isStored(const map::OccupancyVoxel& v) { return v.observations != 0 || std::bit_cast<std::uint32_t>(v.log_odds) != 0; }
@@ -269,10 +255,70 @@ std::string coordText(const openvdb::Coord& c) {
 
 }  // namespace
 
+void verifyMapFileChecksum(const std::string& path) {
+  constexpr size_t kChunk = size_t{1} << 20;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  const auto size = static_cast<size_t>(std::filesystem::file_size(path));
+  char magic[4] = {};
+  if (size < 8 || !in.read(magic, 4) || std::memcmp(magic, "\x20\x42\x44\x56", 4) != 0)
+    throw std::runtime_error(path + ": not an OpenVDB file (bad magic number)");
+  // Pass 1: where the 16 digits are (the first occurrence of the key, as checksumPosition).
+  const std::string key = kFileChecksumKey;
+  size_t pos = std::string::npos;
+  {
+    in.seekg(0);
+    std::string window;
+    size_t window_start = 0;  // file offset of window[0]
+    std::vector<char> chunk(kChunk);
+    while (pos == std::string::npos && in) {
+      in.read(chunk.data(), static_cast<std::streamsize>(kChunk));
+      const auto got = static_cast<size_t>(in.gcount());
+      if (got == 0) break;
+      window.append(chunk.data(), got);
+      const size_t k = window.find(key);
+      if (k != std::string::npos) {
+        pos = window_start + k + key.size() + kChecksumValueOffset;
+      } else if (window.size() >= key.size()) {  // keep the tail a key could start in
+        const size_t keep = key.size() - 1;
+        window_start += window.size() - keep;
+        window.erase(0, window.size() - keep);
+      }
+    }
+  }
+  if (pos == std::string::npos || pos + 16 > size)
+    throw std::runtime_error(path + ": not a sonarmap map file, or truncated/corrupt (no '" + std::string(kFileChecksumKey) + "' metadata)");
+  // Pass 2: FNV-1a over every byte, the 16 digits read as the placeholder.
+  in.clear();
+  in.seekg(0);
+  Fnv f;
+  std::string stored;
+  std::vector<char> chunk(kChunk);
+  size_t offset = 0;
+  while (offset < size) {
+    in.read(chunk.data(), static_cast<std::streamsize>(std::min(kChunk, size - offset)));
+    const auto got = static_cast<size_t>(in.gcount());
+    if (got == 0) throw std::runtime_error(path + ": read failed");
+    for (size_t i = 0; i < got; ++i) {
+      const size_t at = offset + i;
+      if (at >= pos && at < pos + 16) {
+        stored.push_back(chunk[i]);
+        chunk[i] = '.';
+      }
+    }
+    f.bytes(chunk.data(), got);
+    offset += got;
+  }
+  const std::string computed = hex64(f.h);
+  if (stored != computed)
+    throw std::runtime_error(path + ": file checksum mismatch (stored " + stored + ", computed " + computed +
+                             "): the file is corrupt or truncated");
+}
+
 map::OccupancyMap loadMap(const std::string& path) {
   initializeOpenVdb();
   if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + ": no such map file");
-  verifyFileChecksum(path);
+  verifyMapFileChecksum(path);
   openvdb::GridPtrVecPtr grids;
   try {
     openvdb::io::File file(path);
