@@ -125,5 +125,22 @@ TEST(Config, ErrorsNameFileLineAndField) {
   EXPECT_NE(e.find("bad.yaml"), std::string::npos) << e;
 }
 
+// parseMappingConfig takes text (config.h exposes no parser types): empty text is the defaults, the
+// same text as a file gives the same config, and a syntax error names the context and its line.
+TEST(Config, TextParsesLikeTheFile) {
+  EXPECT_EQ(io::mappingConfigToJson(io::parseMappingConfig("", "<empty>")), io::mappingConfigToJson(io::MappingConfig{}));
+  const std::string text = "map: {voxel_size_m: 0.25}\nmapper:\n  queue_capacity: 3\n";
+  const std::string path = writeTemp("text.yaml", text);
+  EXPECT_EQ(io::mappingConfigToJson(io::parseMappingConfig(text, "<text>")), io::mappingConfigToJson(io::loadMappingConfig(path)));
+  fs::remove(path);
+  EXPECT_EQ(io::parseMappingConfig(text, "<text>").mapper.queue_capacity, 3u);
+  try {
+    io::parseMappingConfig("map:\n  voxel_size_m: [0.1,\n", "node params");
+    FAIL() << "no error for a YAML syntax error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("node params: line "), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace sonarmap

@@ -7,7 +7,6 @@
 #include <iterator>
 #include <optional>
 #include <set>
-#include <yaml-cpp/yaml.h>
 
 #include "map_slices.h"
 #include "png_encode.h"
@@ -334,7 +333,7 @@ json gatherReportData(const ReportOptions& o) {
     d["world_frame"] = dataset.world_frame == WorldFrame::kNED ? "NED" : "ENU";
     d["track"] = trackJson(dataset);
     d["objects"] = objectsJson(dataset_dir);
-    const io::MappingConfig config = io::parseMappingConfig(YAML::Load(d["summary"]["parameters"].dump()), run_file + " parameters");
+    const io::MappingConfig config = io::parseMappingConfig(d["summary"]["parameters"].dump(), run_file + " parameters");
     addFrames(d, dataset, config, o.sample_frames, o.learned_model);
   }
   return d;

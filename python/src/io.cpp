@@ -81,15 +81,7 @@ model, integrator, map, navigation and fusion, with optional per-sensor override
       .def("validate", &io::MappingConfig::validate, "Raises ValueError naming the field.")
       .def("to_yaml", &io::mappingConfigToYaml, py::arg("comments") = true, "The YAML text (with one comment per field).")
       .def_static("from_yaml",
-                  [](const std::string& text, const std::string& context) {
-                    YAML::Node root;
-                    try {
-                      root = YAML::Load(text);
-                    } catch (const YAML::Exception& e) {
-                      throw py::value_error(context + ": " + e.what());
-                    }
-                    return io::parseMappingConfig(root, context);
-                  },
+                  [](const std::string& text, const std::string& context) { return io::parseMappingConfig(text, context); },
                   py::arg("text"), py::arg("context") = "<string>",
                   "Parses YAML text; errors name `context` and the line (unknown keys, bad values).");
   m.def("load_mapping_config", &io::loadMappingConfig, py::arg("path"), "Loads a mapping config YAML; errors name the file and line.");

@@ -1,16 +1,12 @@
 #include "mapper_facade.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include "sonarmap/engine/mapper.h"
 #include "sonarmap/io/config.h"
 
 namespace sonarmap::ros1 {
 
 MapperFacade::MapperFacade(const std::string& config_yaml, const std::string& context, std::vector<SonarDescription> sensors) {
-  YAML::Node root = YAML::Load(config_yaml);
-  if (root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-  mapper_ = std::make_unique<engine::Mapper>(io::parseMappingConfig(root, context), std::move(sensors));
+  mapper_ = std::make_unique<engine::Mapper>(io::parseMappingConfig(config_yaml, context), std::move(sensors));
 }
 
 MapperFacade::~MapperFacade() = default;

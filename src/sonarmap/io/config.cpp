@@ -1,6 +1,9 @@
 #include "sonarmap/io/config.h"
 
+#include <yaml-cpp/yaml.h>
+
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
@@ -210,9 +213,7 @@ integrate::TensorIntegratorConfig parseSensor(const YAML::Node& n, const std::st
   return c;
 }
 
-}  // namespace
-
-MappingConfig parseMappingConfig(const YAML::Node& root, const std::string& context) {
+MappingConfig parseMappingConfigNode(const YAML::Node& root, const std::string& context) {
   MappingConfig c;
   if (!root.IsDefined() || root.IsNull()) return c;  // an empty file: all defaults
   requireKeys(root, {"preprocess", "model", "integrator", "map", "navigation", "fusion", "mapper", "sensors"}, context);
@@ -268,7 +269,21 @@ MappingConfig parseMappingConfig(const YAML::Node& root, const std::string& cont
   return c;
 }
 
-MappingConfig loadMappingConfig(const std::string& path) { return parseMappingConfig(loadYamlFile(path), path); }
+}  // namespace
+
+MappingConfig parseMappingConfig(const std::string& yaml_text, const std::string& context) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw YamlError(context + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw YamlError(context + ": " + e.what());
+  }
+  return parseMappingConfigNode(root, context);
+}
+
+MappingConfig loadMappingConfig(const std::string& path) { return parseMappingConfigNode(loadYamlFile(path), path); }
 
 std::string mappingConfigToYaml(const MappingConfig& c, bool comments) {
   std::ostringstream out;
@@ -305,7 +320,7 @@ std::string mappingConfigToYaml(const MappingConfig& c, bool comments) {
   return out.str();
 }
 
-nlohmann::json mappingConfigToJson(const MappingConfig& c) {
+std::string mappingConfigToJson(const MappingConfig& c) {
   nlohmann::json j;
   j["preprocess"] = sectionJson(preprocessFields(c.integrator.preprocess));
   j["model"] = sectionJson(modelFields(c.integrator.model));
@@ -319,7 +334,7 @@ nlohmann::json mappingConfigToJson(const MappingConfig& c) {
     j["sensors"][id] = {{"model", sectionJson(modelFields(s.model))},
                         {"preprocess", sectionJson(preprocessFields(s.preprocess))},
                         {"integrator", sectionJson(integratorFields(s))}};
-  return j;
+  return j.dump();
 }
 
 }  // namespace sonarmap::io

@@ -7,10 +7,8 @@
 // Units in the YAML: lengths in metres (`_m`), angles in degrees (`_deg`), times in seconds (`_s`);
 // in the structs angles are radians. Unknown keys are errors naming the file and line, so a typo never
 // silently falls back to a default. Every section and key is optional.
-#include <yaml-cpp/yaml.h>
-
-#include <map>
-#include <nlohmann/json.hpp>
+//
+// The parsers (yaml-cpp, nlohmann) stay inside config.cpp: this header is text and structs only.
 #include <string>
 
 #include "sonarmap/engine/mapping_config.h"
@@ -20,14 +18,16 @@ namespace sonarmap::io {
 using engine::MappingConfig;
 using engine::NavigationConfig;
 
-// Parses a YAML document. `context` names the source in errors (usually the file name).
-MappingConfig parseMappingConfig(const YAML::Node& root, const std::string& context);
+// Parses YAML text (empty = all defaults). `context` names the source in errors (usually the file
+// name); errors (io::YamlError) give the line.
+MappingConfig parseMappingConfig(const std::string& yaml_text, const std::string& context);
 // Loads a file; errors name the file and line (unknown keys, bad values, out-of-range parameters).
 MappingConfig loadMappingConfig(const std::string& path);
 
 // The YAML text of a config; with `comments`, one comment per field (unit, meaning, default reason).
 std::string mappingConfigToYaml(const MappingConfig& config, bool comments = true);
-// The same fields as JSON (for run.json), in YAML units.
-nlohmann::json mappingConfigToJson(const MappingConfig& config);
+// The same fields as JSON text (for run.json), in YAML units; keys sorted, so equal configs give
+// equal text.
+std::string mappingConfigToJson(const MappingConfig& config);
 
 }  // namespace sonarmap::io

@@ -161,7 +161,7 @@ nlohmann::json mappingReport(const MappingResult& result, const Dataset& dataset
   nlohmann::json j;
   j["software"] = {{"name", "sonarmap"}, {"version", kSoftwareVersion}};
   j["dataset"] = {{"directory", dataset.directory}, {"sensors", dataset.sensors.size()}, {"frames", dataset.frames.size()}};
-  j["parameters"] = mappingConfigToJson(config);
+  j["parameters"] = nlohmann::json::parse(mappingConfigToJson(config));
   nlohmann::json sigmas = nlohmann::json::object();
   for (const auto& s : dataset.sensors) {
     const auto& c = config.integratorFor(s.id);
