@@ -40,7 +40,7 @@ if [ "$SUBSCRIBERS" = 1 ]; then
   start_bg markers rostopic hz /sonarmap_node/markers
 fi
 sleep 2
-rosbag play -q -r "$RATE" "$WORK/seq.bag" >"$WORK/play.log" 2>&1
+rosbag play -q -r "$RATE" "$WORK/seq.bag" --wait-for-subscribers --topics /sonarmap/oculus/image /tf /tf_static >"$WORK/play.log" 2>&1
 for _ in $(seq 600); do
   applied="$(call_trigger /sonarmap_node/stats | python3 -c 'import json, sys; print(json.load(sys.stdin)["sensors"]["oculus"]["applied"])')"
   [ "$applied" -ge "$FRAMES" ] && break

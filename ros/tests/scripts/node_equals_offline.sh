@@ -43,7 +43,7 @@ rosparam load "$WORK/node.yaml" /sonarmap_node
 start_bg node "$NODE" __name:=sonarmap_node
 wait_for_service /sonarmap_node/save_map 30 || fail "node did not start"
 # The lakebed frames are 25 s apart; play them 50 times faster than recorded.
-rosbag play -q -r 50 "$WORK/seq.bag" >"$WORK/play.log" 2>&1 || fail "rosbag play"
+rosbag play -q -r 50 "$WORK/seq.bag" --wait-for-subscribers --topics /sonarmap/oculus/image /tf /tf_static >"$WORK/play.log" 2>&1 || fail "rosbag play"
 
 applied=0
 for _ in $(seq 300); do
