@@ -43,27 +43,36 @@ PolarImage poolImage(const PolarImage& image, int factor, PoolingMode mode, doub
   if (factor == 1) return image;
   const int rows = (image.rows() + factor - 1) / factor, cols = (image.cols() + factor - 1) / factor;
   PolarImage out(rows, cols);
-  std::vector<float> block;
-  block.reserve(static_cast<size_t>(factor) * factor);
+  std::vector<float> block(static_cast<size_t>(factor) * static_cast<size_t>(factor));
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c) {
-      block.clear();
-      for (int y = r * factor; y < std::min(image.rows(), (r + 1) * factor); ++y)
-        for (int x = c * factor; x < std::min(image.cols(), (c + 1) * factor); ++x) block.push_back(image.at(y, x));
+      size_t n = 0;
+      for (int y = r * factor; y < std::min(image.rows(), (r + 1) * factor); ++y) {
+        const float* row = image.rowData(y);
+        for (int x = c * factor; x < std::min(image.cols(), (c + 1) * factor); ++x) block[n++] = row[x];
+      }
+      const auto end = block.begin() + static_cast<std::ptrdiff_t>(n);
       float value = 0.0f;
       switch (mode) {
         case PoolingMode::kAverage: {
           double sum = 0.0;
-          for (float v : block) sum += v;
-          value = static_cast<float>(sum / static_cast<double>(block.size()));
+          for (auto it = block.begin(); it != end; ++it) sum += *it;
+          value = static_cast<float>(sum / static_cast<double>(n));
           break;
         }
-        case PoolingMode::kMax: value = *std::max_element(block.begin(), block.end()); break;
+        case PoolingMode::kMax: value = *std::max_element(block.begin(), end); break;
         case PoolingMode::kPercentile: {
-          std::sort(block.begin(), block.end());
-          const double pos = percentile / 100.0 * static_cast<double>(block.size() - 1);
+          // Up to 4 × 4 blocks (the default k = 2 has 4 values) an insertion sort beats std::sort's
+          // set-up; the block buffer is reused, nothing is allocated per pixel.
+          if (n <= 16) {
+            for (size_t i = 1; i < n; ++i)
+              for (size_t j = i; j > 0 && block[j] < block[j - 1]; --j) std::swap(block[j], block[j - 1]);
+          } else {
+            std::sort(block.begin(), end);
+          }
+          const double pos = percentile / 100.0 * static_cast<double>(n - 1);
           const size_t lo = static_cast<size_t>(std::floor(pos));
-          const size_t hi = std::min(lo + 1, block.size() - 1);
+          const size_t hi = std::min(lo + 1, n - 1);
           const double t = pos - static_cast<double>(lo);
           value = static_cast<float>(block[lo] + t * (block[hi] - block[lo]));
           break;

@@ -142,18 +142,55 @@ double firstReturnFree(const SonarDescription& sonar, const SensorModelConfig& c
   return o <= -3.0 ? -strength : 2.0 * strength * rangeFactor(CarvingMode::kCarving, o, cdf);
 }
 
+// Function multiversioning where GCC has it (x86-64): the function is compiled for AVX2 and for the
+// baseline, and the loader picks by the CPU it runs on — never assuming the build machine's CPU.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define SONARMAP_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define SONARMAP_SIMD_CLONES
+#endif
+
+// dst[0 … n) += src[0 … n).
+SONARMAP_SIMD_CLONES void addRow(float* __restrict dst, const float* __restrict src, int n) {
+  for (int j = 0; j < n; ++j) dst[j] += src[j];
+}
+
+// One return's stencil rows d0 … d1 of levels 0 … levels − 1 into the tensor: `dst` is the cell
+// (level 0, row of d0, first beam of the window), `src` the stencil's row d0 of level 0. Rows of
+// `width` = 8 or 16 floats get a fixed-length loop the compiler turns into whole vector operations.
+SONARMAP_SIMD_CLONES void addStencil(float* __restrict dst, size_t level_stride, size_t row_stride,
+                                     const float* __restrict src, size_t src_level_stride, int levels, int rows,
+                                     int width, int n) {
+  for (int l = 0; l < levels; ++l) {
+    float* d = dst + static_cast<size_t>(l) * level_stride;
+    const float* s = src + static_cast<size_t>(l) * src_level_stride;
+    for (int r = 0; r < rows; ++r, d += row_stride, s += width) {
+      if (n == 16) {
+        for (int j = 0; j < 16; ++j) d[j] += s[j];
+      } else if (n == 8) {
+        for (int j = 0; j < 8; ++j) d[j] += s[j];
+      } else {
+        for (int j = 0; j < n; ++j) d[j] += s[j];
+      }
+    }
+  }
+}
+
 // The stencil path (TensorOptions::stencils): every return adds its beam's precomputed stencil, then the
 // first-return free space; in parallel over bands of rows, each band owning its rows of every level, so
-// every cell receives its contributions in the serial order (returns row by row, beam by beam).
+// every cell receives its contributions in the serial order (returns row by row, beam by beam). Only
+// the distinct levels are accumulated; the mirrored ones are copies (ReturnStencils::distinctLevels).
 void buildWithStencils(const SonarDescription& sonar, const PolarImage& image, const SensorModelConfig& config,
                        const ModelSigmas& sigma, const ReturnStencils& stencils, ProbabilityTensor& tensor,
                        QcdfCounter& cdf) {
   const int rows = image.rows(), cols = image.cols(), levels = tensor.levels();
+  const int distinct = stencils.distinctLevels();
   const int radius = stencils.rowRadius(), stencil_rows = 2 * radius + 1;
   const bool free_space = config.first_return_free_log_odds > 0.0;
   const std::vector<int> first = free_space ? firstReturnRows(image) : std::vector<int>{};
   constexpr int kBand = 8;
   const int bands = (rows + kBand - 1) / kBand;
+  const size_t level_stride = static_cast<size_t>(rows) * static_cast<size_t>(cols);
   std::atomic<std::uint64_t> evaluations{0};
   tbb::parallel_for(tbb::blocked_range<int>(0, bands), [&](const tbb::blocked_range<int>& range) {
     QcdfCounter local;
@@ -166,31 +203,29 @@ void buildWithStencils(const SonarDescription& sonar, const PolarImage& image, c
         for (int cb = 0; cb < cols; ++cb) {
           if (pixels[cb] == 0.0f) continue;
           const ReturnStencils::Column c = stencils.column(cb);
-          for (int l = 0; l < levels; ++l)
-            for (int di = d0; di <= d1; ++di) {
-              float* dst = &tensor.at(l, rb + di, c.first);
-              const float* src = c.values + (static_cast<size_t>(l) * static_cast<size_t>(stencil_rows) +
-                                             static_cast<size_t>(di + radius)) * static_cast<size_t>(c.count);
-              for (int j = 0; j < c.count; ++j) dst[j] += src[j];
-            }
+          // Whole padded rows (their zero tail adds nothing) unless they would run past the last beam.
+          const int n = c.first + c.width <= cols ? c.width : c.count;
+          addStencil(&tensor.at(0, rb + d0, c.first), level_stride, static_cast<size_t>(cols),
+                     c.values + static_cast<size_t>(d0 + radius) * static_cast<size_t>(c.width),
+                     static_cast<size_t>(stencil_rows) * static_cast<size_t>(c.width), distinct, d1 - d0 + 1, c.width, n);
         }
       }
-      if (!free_space) continue;
-      for (int i = a; i < b; ++i) {
-        bool any = false;
-        for (int beam = 0; beam < cols; ++beam) {
-          const int f = first[static_cast<size_t>(beam)];
-          const bool in_front = i < f;
-          free_row[static_cast<size_t>(beam)] =
-              in_front ? static_cast<float>(firstReturnFree(sonar, config, sigma, i, f, local)) : 0.0f;
-          any |= in_front;
+      if (free_space)
+        for (int i = a; i < b; ++i) {
+          bool any = false;
+          for (int beam = 0; beam < cols; ++beam) {
+            const int f = first[static_cast<size_t>(beam)];
+            const bool in_front = i < f;
+            free_row[static_cast<size_t>(beam)] =
+                in_front ? static_cast<float>(firstReturnFree(sonar, config, sigma, i, f, local)) : 0.0f;
+            any |= in_front;
+          }
+          if (!any) continue;
+          for (int l = 0; l < distinct; ++l) addRow(&tensor.at(l, i, 0), free_row.data(), cols);
         }
-        if (!any) continue;
-        for (int l = 0; l < levels; ++l) {
-          float* dst = &tensor.at(l, i, 0);
-          for (int beam = 0; beam < cols; ++beam) dst[beam] += free_row[static_cast<size_t>(beam)];
-        }
-      }
+      for (int l = distinct; l < levels; ++l)
+        std::copy(&tensor.at(levels - 1 - l, a, 0), &tensor.at(levels - 1 - l, a, 0) + static_cast<size_t>(b - a) * cols,
+                  &tensor.at(l, a, 0));
     }
     evaluations += local.evaluations;
   });

@@ -46,18 +46,19 @@ ReturnStencils::ReturnStencils(const SonarDescription& sonar, const SensorModelC
     Window& w = windows_[static_cast<size_t>(cb)];
     w.first = first;
     w.count = last - first + 1;
+    w.width = (w.count + 7) / 8 * 8;
     w.offset = values_.size();
     g.resize(static_cast<size_t>(w.count));
     for (int j = first; j <= last; ++j) g[static_cast<size_t>(j - first)] = windowFactor(n_of(j), cdf);
-    values_.resize(values_.size() + static_cast<size_t>(levels_) * rows * w.count);
+    values_.resize(values_.size() + static_cast<size_t>(distinctLevels()) * rows * w.width, 0.0f);
     float* out = values_.data() + w.offset;
-    for (int l = 0; l < levels_; ++l)
-      for (int r = 0; r < rows; ++r)
+    for (int l = 0; l < distinctLevels(); ++l)
+      for (int r = 0; r < rows; ++r, out += w.width)
         for (int j = 0; j < w.count; ++j) {
           // Exactly buildProbabilityTensor's separable evaluation of the cell.
           const double p0 = probabilityFromFactors(config.mode, config.lambda, f[static_cast<size_t>(r)], g[static_cast<size_t>(j)], 1.0);
           const double p = serializedProbability(p0, h[static_cast<size_t>(l)]);
-          *out++ = static_cast<float>(logit(std::clamp(p, eps, 1.0 - eps)));
+          out[j] = static_cast<float>(logit(std::clamp(p, eps, 1.0 - eps)));
         }
   }
   qcdf_ = cdf.evaluations;

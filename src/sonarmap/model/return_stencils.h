@@ -29,20 +29,25 @@ class ReturnStencils {
 
   int rowRadius() const { return radius_; }  // W: rows rb − W … rb + W
   int levels() const { return levels_; }
+  // h is even in the elevation and the levels are symmetric about 0, so level l and level
+  // levels − 1 − l have the same stencil (and, with the level-independent first-return free space,
+  // the same tensor plane): only levels 0 … distinctLevels() − 1 are stored.
+  int distinctLevels() const { return (levels_ + 1) / 2; }
   struct Column {
     int first = 0;  // first beam of the azimuth window
     int count = 0;  // beams in the window (0: the return adds nothing)
-    const float* values = nullptr;  // [(l · (2W+1) + di + W) · count + (j − first)]
+    int width = 0;  // stored row length: count rounded up to a multiple of 8, zero-padded (whole SIMD rows)
+    const float* values = nullptr;  // [(l · (2W+1) + di + W) · width + (j − first)], l < distinctLevels()
   };
   Column column(int beam) const {
     const Window& w = windows_[static_cast<size_t>(beam)];
-    return {w.first, w.count, values_.data() + w.offset};
+    return {w.first, w.count, w.width, values_.data() + w.offset};
   }
   std::uint64_t qcdfEvaluations() const { return qcdf_; }
 
  private:
   struct Window {
-    int first = 0, count = 0;
+    int first = 0, count = 0, width = 0;
     size_t offset = 0;
   };
   SonarDescription sonar_;
