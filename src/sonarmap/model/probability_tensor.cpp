@@ -144,7 +144,11 @@ double firstReturnFree(const SonarDescription& sonar, const SensorModelConfig& c
 
 // Function multiversioning where GCC has it (x86-64): the function is compiled for AVX2 and for the
 // baseline, and the loader picks by the CPU it runs on — never assuming the build machine's CPU.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+// Not under ThreadSanitizer: the loader runs the clones' resolver (an IFUNC) while relocating the
+// library, before the TSan runtime is initialised, and the instrumented resolver crashes there
+// (SIGSEGV in _dl_relocate_object, scripts/tsan.sh); that build gets the baseline loop. ASan + UBSan
+// handle the resolver (the tensor tests pass in build-asan).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && !defined(__SANITIZE_THREAD__)
 #define SONARMAP_SIMD_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define SONARMAP_SIMD_CLONES
