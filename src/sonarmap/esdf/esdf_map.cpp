@@ -18,67 +18,13 @@ void EsdfConfig::validate() const {
 
 namespace {
 
-struct Offset {
-  int dx, dy, dz;
-  std::int32_t d2;
-};
+constexpr int kSelf = 13;  // Slot::neighbours index of the block itself
 
-// The 26-neighbourhood.
-const std::array<Offset, 26>& neighbourhood() {
-  static const std::array<Offset, 26> offsets = [] {
-    std::array<Offset, 26> o{};
-    int k = 0;
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx)
-          if (dx || dy || dz) o[static_cast<size_t>(k++)] = {dx, dy, dz, dx * dx + dy * dy + dz * dz};
-    return o;
-  }();
-  return offsets;
-}
-
-std::int32_t squaredNorm(std::int64_t x, std::int64_t y, std::int64_t z) {
-  return static_cast<std::int32_t>(x * x + y * y + z * z);
-}
+int neighbourIndex(int bx, int by, int bz) { return (bx + 1) + 3 * (by + 1) + 9 * (bz + 1); }
 
 bool lexLess(const Index3& a, const Index3& b) { return std::tie(a.z(), a.y(), a.x()) < std::tie(b.z(), b.y(), b.x()); }
 
 }  // namespace
-
-// Visits the 26 neighbours of `item`: fn(Block* or nullptr when unallocated, local index, voxel,
-// offset). Interior voxels of a block use linear offsets; the others look their block up (the last
-// lookup is cached: neighbours mostly share a block).
-template <class Layer, class Block, class Item, class Fn>
-static void forEachNeighbour(Layer& layer, const Item& item, Fn&& fn) {
-  const int n = layer.blockSize();
-  const auto local = static_cast<int>(item.local);
-  const int lx = local % n, ly = (local / n) % n, lz = local / (n * n);
-  const auto& offsets = neighbourhood();
-  if (lx > 0 && ly > 0 && lz > 0 && lx < n - 1 && ly < n - 1 && lz < n - 1) {
-    for (const Offset& o : offsets) {
-      const auto nl = static_cast<std::uint32_t>(local + o.dx + n * (o.dy + n * o.dz));
-      fn(item.block, nl, Index3(item.voxel.x() + o.dx, item.voxel.y() + o.dy, item.voxel.z() + o.dz), o);
-    }
-    return;
-  }
-  Index3 cached_index(std::numeric_limits<std::int64_t>::min(), 0, 0);
-  Block* cached = nullptr;
-  for (const Offset& o : offsets) {
-    const Index3 v(item.voxel.x() + o.dx, item.voxel.y() + o.dy, item.voxel.z() + o.dz);
-    const Index3 bi = layer.voxelToBlock(v);
-    if (bi != cached_index) {
-      cached_index = bi;
-      cached = layer.findBlock(bi);
-    }
-    if (!cached) {
-      fn(static_cast<Block*>(nullptr), 0u, v, o);
-      continue;
-    }
-    const Index3 l = layer.voxelToLocal(v);
-    fn(cached, static_cast<std::uint32_t>(cached->linearIndex(static_cast<int>(l.x()), static_cast<int>(l.y()), static_cast<int>(l.z()))),
-       v, o);
-  }
-}
 
 EsdfMap::EsdfMap(const map::OccupancyMap& occupancy, const EsdfConfig& config)
     : occupancy_(&occupancy),
@@ -87,6 +33,18 @@ EsdfMap::EsdfMap(const map::OccupancyMap& occupancy, const EsdfConfig& config)
   const double cells = config_.max_distance / layer_.voxelSize();
   if (cells > 32000.0) throw std::invalid_argument("esdf.max_distance_m: more than 32000 voxels (parent offsets are 16-bit)");
   max_dist2_ = static_cast<std::int32_t>(std::floor(cells * cells));
+  while ((1 << shift_) < layer_.blockSize()) ++shift_;
+  const int n = layer_.blockSize();
+  size_t k = 0;
+  for (int dz = -1; dz <= 1; ++dz)
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx)
+        if (dx || dy || dz) steps_[k++] = {dx, dy, dz, dx * dx + dy * dy + dz * dz, dx + n * (dy + n * dz)};
+  // One bucket per squared distance, up to max (same class) or 3 (a neighbour of the other class);
+  // for very long ranges in voxels, buckets of 2^bucket_shift_ squared distances (at most 65536).
+  const std::int32_t top = std::max(max_dist2_, 3);
+  while ((top >> bucket_shift_) >= 65536) ++bucket_shift_;
+  buckets_.resize(static_cast<size_t>(top >> bucket_shift_) + 1);
 }
 
 void EsdfMap::rebind(const map::OccupancyMap& occupancy) {
@@ -95,8 +53,71 @@ void EsdfMap::rebind(const map::OccupancyMap& occupancy) {
   occupancy_ = &occupancy;
 }
 
-bool EsdfMap::classOf(const Index3& voxel, const EsdfVoxel* stored) const {
-  return classOf(occupancy_->layer().findVoxel(voxel), stored);
+std::uint32_t EsdfMap::findSlot(const Index3& block) const {
+  const auto it = slot_of_.find(block);
+  return it == slot_of_.end() ? kNoSlot : it->second;
+}
+
+std::uint32_t EsdfMap::allocate(const Index3& bi) {
+  const auto id = static_cast<std::uint32_t>(slots_.size());
+  const auto [it, inserted] = slot_of_.try_emplace(bi, id);
+  if (!inserted) return it->second;
+  Block& block = layer_.allocateBlock(bi);
+  for (EsdfVoxel& e : block.voxels()) e.obstacle = virtualClass();
+  Slot s{&block, bi, {}, std::vector<std::uint8_t>(block.voxels().size(), 0)};
+  s.neighbours.fill(kNoSlot);
+  s.neighbours[kSelf] = id;
+  for (int bz = -1; bz <= 1; ++bz)
+    for (int by = -1; by <= 1; ++by)
+      for (int bx = -1; bx <= 1; ++bx) {
+        const int k = neighbourIndex(bx, by, bz);
+        if (k == kSelf) continue;
+        const std::uint32_t other = findSlot(Index3(bi.x() + bx, bi.y() + by, bi.z() + bz));
+        if (other == kNoSlot) continue;
+        s.neighbours[static_cast<size_t>(k)] = other;
+        slots_[other].neighbours[static_cast<size_t>(26 - k)] = id;  // the mirrored offset
+      }
+  slots_.push_back(std::move(s));
+  return id;
+}
+
+// fn(slot or kNoSlot when unallocated, local index, step) for the 26 neighbours of (slot, local).
+// Interior voxels use linear offsets; the others step into the neighbouring block through its slot.
+template <class Fn>
+void EsdfMap::forEachNeighbour(std::uint32_t slot, std::uint32_t local, Fn&& fn) {
+  const int n = layer_.blockSize(), mask = n - 1;
+  const auto l = static_cast<int>(local);
+  const int lx = l & mask, ly = (l >> shift_) & mask, lz = l >> (2 * shift_);
+  if (lx > 0 && ly > 0 && lz > 0 && lx < n - 1 && ly < n - 1 && lz < n - 1) {
+    for (const Step& o : steps_) fn(slot, static_cast<std::uint32_t>(l + o.linear), o);
+    return;
+  }
+  const Slot& s = slots_[slot];
+  for (const Step& o : steps_) {
+    const int x = lx + o.dx, y = ly + o.dy, z = lz + o.dz;
+    const int k = neighbourIndex(x < 0 ? -1 : (x >= n ? 1 : 0), y < 0 ? -1 : (y >= n ? 1 : 0), z < 0 ? -1 : (z >= n ? 1 : 0));
+    const std::uint32_t ns = s.neighbours[static_cast<size_t>(k)];
+    if (ns == kNoSlot) {
+      fn(kNoSlot, 0u, o);
+      continue;
+    }
+    fn(ns, static_cast<std::uint32_t>((x & mask) | ((y & mask) << shift_) | ((z & mask) << (2 * shift_))), o);
+  }
+}
+
+bool EsdfMap::classAtOffset(std::uint32_t slot, std::uint32_t local, const std::int16_t offset[3]) const {
+  const int mask = layer_.blockSize() - 1;
+  const auto l = static_cast<int>(local);
+  const int x = (l & mask) + offset[0], y = ((l >> shift_) & mask) + offset[1], z = (l >> (2 * shift_)) + offset[2];
+  const int bx = x >> shift_, by = y >> shift_, bz = z >> shift_;  // floor division (arithmetic shift)
+  const Slot& s = slots_[slot];
+  std::uint32_t ns;
+  if (bx >= -1 && bx <= 1 && by >= -1 && by <= 1 && bz >= -1 && bz <= 1)
+    ns = s.neighbours[static_cast<size_t>(neighbourIndex(bx, by, bz))];
+  else
+    ns = findSlot(Index3(s.index.x() + bx, s.index.y() + by, s.index.z() + bz));
+  if (ns == kNoSlot) return virtualClass();
+  return slots_[ns].block->voxels()[static_cast<size_t>((x & mask) | ((y & mask) << shift_) | ((z & mask) << (2 * shift_)))].obstacle != 0;
 }
 
 bool EsdfMap::classOf(const map::OccupancyVoxel* v, const EsdfVoxel* stored) const {
@@ -107,11 +128,8 @@ bool EsdfMap::classOf(const map::OccupancyVoxel* v, const EsdfVoxel* stored) con
   return config_.unknown_is_occupied;
 }
 
-bool EsdfMap::isObstacle(const Index3& voxel) const { return classOf(voxel, layer_.findVoxel(voxel)); }
-
-bool EsdfMap::classAt(const Index3& voxel) const {
-  const EsdfVoxel* v = layer_.findVoxel(voxel);
-  return v ? v->obstacle != 0 : virtualClass();
+bool EsdfMap::isObstacle(const Index3& voxel) const {
+  return classOf(occupancy_->layer().findVoxel(voxel), layer_.findVoxel(voxel));
 }
 
 void EsdfMap::addTrackSegment(const Vec3& a, const Vec3& b) {
@@ -129,12 +147,8 @@ void EsdfMap::addTrackSegment(const Vec3& a, const Vec3& b) {
         const double t = len2 > 0.0 ? std::clamp((c - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
         if ((c - (a + t * ab)).squaredNorm() > r * r) continue;
         const Index3 bi = layer_.voxelToBlock(v);
-        Block* block = layer_.findBlock(bi);
-        if (!block) {
-          block = &layer_.allocateBlock(bi);
-          for (EsdfVoxel& e : block->voxels()) e.obstacle = virtualClass();
-          fresh_.insert(bi);
-        }
+        if (!slot_of_.count(bi)) fresh_.insert(bi);
+        Block* block = slots_[allocate(bi)].block;
         const Index3 l = layer_.voxelToLocal(v);
         EsdfVoxel& e = block->at(static_cast<int>(l.x()), static_cast<int>(l.y()), static_cast<int>(l.z()));
         if (!e.on_track) {
@@ -144,13 +158,29 @@ void EsdfMap::addTrackSegment(const Vec3& a, const Vec3& b) {
       }
 }
 
-void EsdfMap::seed(const QueueItem& item) {
-  EsdfVoxel& self = item.block->voxels()[item.local];
+void EsdfMap::beginWave() {
+  // The expansion marks are epochs 1 … 255; when they wrap, every mark is cleared (once per 255 waves).
+  if (++epoch_ == 0) {
+    for (Slot& s : slots_) std::fill(s.expanded.begin(), s.expanded.end(), std::uint8_t{0});
+    epoch_ = 1;
+  }
+  current_bucket_ = 0;
+}
+
+void EsdfMap::push(std::uint32_t slot, std::uint32_t local, std::int32_t d2) {
+  // A value nearer than the bucket being expanded (possible: parents are not passed on in exact
+  // distance order) is expanded with the current bucket.
+  const auto b = static_cast<size_t>(std::clamp(d2 >> bucket_shift_, current_bucket_, static_cast<std::int32_t>(buckets_.size()) - 1));
+  buckets_[b].push_back({slot, local, d2});
+}
+
+void EsdfMap::seed(const Item& item) {
+  EsdfVoxel& self = voxel(item.slot, item.local);
   const bool cls = self.obstacle != 0;
   std::int32_t best = self.dist2;
-  const Offset* best_o = nullptr;
-  forEachNeighbour<map::BlockLayer<EsdfVoxel>, Block>(layer_, item, [&](Block* nb, std::uint32_t nl, const Index3&, const Offset& o) {
-    const bool ncls = nb ? nb->voxels()[nl].obstacle != 0 : virtualClass();
+  const Step* best_o = nullptr;
+  forEachNeighbour(item.slot, item.local, [&](std::uint32_t ns, std::uint32_t nl, const Step& o) {
+    const bool ncls = ns != kNoSlot ? voxel(ns, nl).obstacle != 0 : virtualClass();
     if (ncls != cls && o.d2 < best) {
       best = o.d2;
       best_o = &o;
@@ -161,98 +191,97 @@ void EsdfMap::seed(const QueueItem& item) {
   self.parent[0] = static_cast<std::int16_t>(best_o->dx);
   self.parent[1] = static_cast<std::int16_t>(best_o->dy);
   self.parent[2] = static_cast<std::int16_t>(best_o->dz);
-  lower_.push_back(item);
+  slots_[item.slot].expanded[item.local] = 0;
+  push(item.slot, item.local, best);
 }
 
-void EsdfMap::propagate(std::vector<QueueItem>& changed, EsdfUpdateStats& stats) {
+void EsdfMap::propagate(std::vector<Item>& cleared, bool raise, EsdfUpdateStats& stats) {
+  beginWave();
   // 1. Raise: clear every voxel whose parent changed class, spreading from the changed voxels.
   //    Valid voxels met on the way border the cleared region: they re-propagate in the lower wave.
-  std::vector<QueueItem> cleared = changed;  // the changed voxels are reset by the caller
-  for (size_t head = 0; head < cleared.size(); ++head) {
-    const QueueItem item = cleared[head];
-    forEachNeighbour<map::BlockLayer<EsdfVoxel>, Block>(layer_, item, [&](Block* nb, std::uint32_t nl, const Index3& v, const Offset&) {
-      if (!nb) return;
-      EsdfVoxel& u = nb->voxels()[nl];
+  for (size_t head = 0; raise && head < cleared.size(); ++head) {
+    const Item item = cleared[head];
+    forEachNeighbour(item.slot, item.local, [&](std::uint32_t ns, std::uint32_t nl, const Step&) {
+      if (ns == kNoSlot) return;
+      EsdfVoxel& u = voxel(ns, nl);
       if (u.dist2 == EsdfVoxel::kNone) return;
-      const Index3 p(v.x() + u.parent[0], v.y() + u.parent[1], v.z() + u.parent[2]);
-      if (classAt(p) == (u.obstacle != 0)) {
+      if (classAtOffset(ns, nl, u.parent) == (u.obstacle != 0)) {
         u.dist2 = EsdfVoxel::kNone;
-        cleared.push_back({nb, nl, v});
+        cleared.push_back({ns, nl, EsdfVoxel::kNone});
       } else {
-        lower_.push_back({nb, nl, v});
+        push(ns, nl, u.dist2);
       }
     });
   }
   stats.raised_voxels += cleared.size();
   // 2. Cleared voxels next to the other class are boundary voxels: their parent is that neighbour.
-  for (const QueueItem& item : cleared) seed(item);
-  // 3. Lower: a voxel offers its parent to same-class neighbours and itself to other-class ones.
-  while (!lower_.empty()) {
-    const QueueItem item = lower_.front();
-    lower_.pop_front();
-    const EsdfVoxel& self = item.block->voxels()[item.local];
-    const bool cls = self.obstacle != 0;
-    const bool has_parent = self.dist2 != EsdfVoxel::kNone;
-    const Index3 p(item.voxel.x() + self.parent[0], item.voxel.y() + self.parent[1], item.voxel.z() + self.parent[2]);
-    forEachNeighbour<map::BlockLayer<EsdfVoxel>, Block>(layer_, item, [&](Block* nb, std::uint32_t nl, const Index3& v, const Offset& o) {
-      if (!nb) return;
-      EsdfVoxel& w = nb->voxels()[nl];
-      if ((w.obstacle != 0) == cls) {
-        if (!has_parent) return;
-        const std::int32_t d2 = squaredNorm(p.x() - v.x(), p.y() - v.y(), p.z() - v.z());
-        if (d2 >= w.dist2 || d2 > max_dist2_) return;
-        w.dist2 = d2;
-        w.parent[0] = static_cast<std::int16_t>(p.x() - v.x());
-        w.parent[1] = static_cast<std::int16_t>(p.y() - v.y());
-        w.parent[2] = static_cast<std::int16_t>(p.z() - v.z());
-      } else {
-        if (o.d2 >= w.dist2) return;
-        w.dist2 = o.d2;
-        w.parent[0] = static_cast<std::int16_t>(-o.dx);
-        w.parent[1] = static_cast<std::int16_t>(-o.dy);
-        w.parent[2] = static_cast<std::int16_t>(-o.dz);
-      }
-      ++stats.lowered_voxels;
-      lower_.push_back({nb, nl, v});
-    });
+  for (const Item& item : cleared) seed(item);
+  // 3. Lower, nearest first: a voxel offers its parent to same-class neighbours and itself to
+  //    other-class ones. Entries whose voxel changed since, or was expanded with this value, are skipped.
+  for (; static_cast<size_t>(current_bucket_) < buckets_.size(); ++current_bucket_) {
+    std::vector<Item>& bucket = buckets_[static_cast<size_t>(current_bucket_)];
+    for (size_t i = 0; i < bucket.size(); ++i) {
+      const Item item = bucket[i];  // a copy: pushes into this bucket may reallocate it
+      const EsdfVoxel& self = voxel(item.slot, item.local);
+      std::uint8_t& mark = slots_[item.slot].expanded[item.local];
+      if (self.dist2 != item.d2 || mark == epoch_) continue;
+      mark = epoch_;
+      const bool cls = self.obstacle != 0;
+      const std::int16_t* parent = self.parent;
+      forEachNeighbour(item.slot, item.local, [&](std::uint32_t ns, std::uint32_t nl, const Step& o) {
+        if (ns == kNoSlot) return;
+        EsdfVoxel& w = voxel(ns, nl);
+        if ((w.obstacle != 0) == cls) {
+          // The same parent, seen from the neighbour: parent − neighbour = parent offset − step.
+          const int px = parent[0] - o.dx, py = parent[1] - o.dy, pz = parent[2] - o.dz;
+          const std::int32_t d2 = px * px + py * py + pz * pz;
+          if (d2 >= w.dist2 || d2 > max_dist2_) return;
+          w.dist2 = d2;
+          w.parent[0] = static_cast<std::int16_t>(px);
+          w.parent[1] = static_cast<std::int16_t>(py);
+          w.parent[2] = static_cast<std::int16_t>(pz);
+        } else {
+          if (o.d2 >= w.dist2) return;
+          w.dist2 = o.d2;
+          w.parent[0] = static_cast<std::int16_t>(-o.dx);
+          w.parent[1] = static_cast<std::int16_t>(-o.dy);
+          w.parent[2] = static_cast<std::int16_t>(-o.dz);
+        }
+        ++stats.lowered_voxels;
+        slots_[ns].expanded[nl] = 0;
+        push(ns, nl, w.dist2);
+      });
+    }
+    bucket.clear();
   }
 }
 
 EsdfUpdateStats EsdfMap::rebuild() {
   EsdfUpdateStats stats;
-  for (const auto& [bi, block] : occupancy_->layer().blocks())
-    if (!layer_.findBlock(bi)) layer_.allocateBlock(bi);
-  std::vector<QueueItem> all;
-  all.reserve(layer_.voxelCount());
   std::vector<Index3> order;
-  for (const auto& [bi, block] : layer_.blocks()) order.push_back(bi);
+  for (const auto& [bi, block] : occupancy_->layer().blocks()) order.push_back(bi);
+  for (const auto& [bi, slot] : slot_of_)
+    if (!occupancy_->layer().findBlock(bi)) order.push_back(bi);
   std::sort(order.begin(), order.end(), lexLess);
-  const int n = layer_.blockSize();
+  std::vector<Item> all;
+  all.reserve(order.size() * static_cast<size_t>(layer_.blockSize()) * layer_.blockSize() * layer_.blockSize());
   for (const Index3& bi : order) {
-    Block* block = layer_.findBlock(bi);
+    const std::uint32_t slot = allocate(bi);
+    std::vector<EsdfVoxel>& voxels = slots_[slot].block->voxels();
     const auto* occupancy_block = occupancy_->layer().findBlock(bi);  // same block size: same local index
-    const Index3 origin = layer_.blockOrigin(bi);
-    for (int z = 0; z < n; ++z)
-      for (int y = 0; y < n; ++y)
-        for (int x = 0; x < n; ++x) {
-          const Index3 v(origin.x() + x, origin.y() + y, origin.z() + z);
-          const auto local = static_cast<std::uint32_t>(block->linearIndex(x, y, z));
-          EsdfVoxel& e = block->voxels()[local];
-          e.obstacle = classOf(occupancy_block ? &occupancy_block->voxels()[local] : nullptr, &e);
-          e.dist2 = EsdfVoxel::kNone;
-          all.push_back({block, local, v});
-        }
+    for (size_t local = 0; local < voxels.size(); ++local) {
+      EsdfVoxel& e = voxels[local];
+      e.obstacle = classOf(occupancy_block ? &occupancy_block->voxels()[local] : nullptr, &e);
+      e.dist2 = EsdfVoxel::kNone;
+      all.push_back({slot, static_cast<std::uint32_t>(local), EsdfVoxel::kNone});
+    }
     ++stats.blocks_checked;
   }
   stats.changed_voxels = all.size();
   dirty_.clear();
   fresh_.clear();
-  lower_.clear();
-  for (const QueueItem& item : all) seed(item);
   // No raise wave: every voxel was reset.
-  std::vector<QueueItem> none;
-  propagate(none, stats);
-  stats.raised_voxels = all.size();
+  propagate(all, false, stats);
   return stats;
 }
 
@@ -280,37 +309,31 @@ EsdfUpdateStats EsdfMap::process(bool everywhere, const std::optional<Vec3>& veh
   }
   stats.blocks_deferred = dirty_.size();
   std::sort(work.begin(), work.end(), lexLess);
-  std::vector<QueueItem> changed;
-  const int n = layer_.blockSize();
+  std::vector<Item> changed;
   for (const Index3& bi : work) {
-    Block* block = layer_.findBlock(bi);
+    const auto* occupancy_block = occupancy_->layer().findBlock(bi);
+    std::uint32_t slot = findSlot(bi);
     bool fresh = false;
-    if (!block) {
-      if (!occupancy_->layer().findBlock(bi)) continue;  // nothing here
-      block = &layer_.allocateBlock(bi);
-      for (EsdfVoxel& e : block->voxels()) e.obstacle = virtualClass();
+    if (slot == kNoSlot) {
+      if (!occupancy_block) continue;  // nothing here
+      slot = allocate(bi);
       fresh = true;
     } else {
       fresh = fresh_.erase(bi) > 0;
     }
     ++stats.blocks_checked;
-    const auto* occupancy_block = occupancy_->layer().findBlock(bi);
-    const Index3 origin = layer_.blockOrigin(bi);
-    for (int z = 0; z < n; ++z)
-      for (int y = 0; y < n; ++y)
-        for (int x = 0; x < n; ++x) {
-          const Index3 v(origin.x() + x, origin.y() + y, origin.z() + z);
-          const auto local = static_cast<std::uint32_t>(block->linearIndex(x, y, z));
-          EsdfVoxel& e = block->voxels()[local];
-          const bool cls = classOf(occupancy_block ? &occupancy_block->voxels()[local] : nullptr, &e);
-          if (!fresh && cls == (e.obstacle != 0)) continue;
-          e.obstacle = cls;
-          e.dist2 = EsdfVoxel::kNone;
-          changed.push_back({block, local, v});
-        }
+    std::vector<EsdfVoxel>& voxels = slots_[slot].block->voxels();
+    for (size_t local = 0; local < voxels.size(); ++local) {
+      EsdfVoxel& e = voxels[local];
+      const bool cls = classOf(occupancy_block ? &occupancy_block->voxels()[local] : nullptr, &e);
+      if (!fresh && cls == (e.obstacle != 0)) continue;
+      e.obstacle = cls;
+      e.dist2 = EsdfVoxel::kNone;
+      changed.push_back({slot, static_cast<std::uint32_t>(local), EsdfVoxel::kNone});
+    }
   }
   stats.changed_voxels = changed.size();
-  if (!changed.empty()) propagate(changed, stats);
+  if (!changed.empty()) propagate(changed, true, stats);
   return stats;
 }
 

@@ -24,11 +24,14 @@
 // distances along the grid (quasi-Euclidean, up to 8 % wrong). Incremental updates (update()) start
 // only from voxels whose class changed: a raise wave clears the voxels whose parent changed class,
 // then a lower wave re-propagates from the valid voxels around the cleared region and from the new
-// boundary. The batch mode (rebuild()) seeds every boundary voxel instead.
+// boundary. The batch mode (rebuild()) seeds every boundary voxel instead. The lower wave expands
+// voxels in order of their squared distance (a bucket queue), so a voxel is rarely improved after it
+// has passed its value on.
 //
 // Not thread-safe; queries are const and may run concurrently with each other.
+#include <array>
 #include <cstdint>
-#include <deque>
+#include <unordered_map>
 #include <limits>
 #include <optional>
 #include <unordered_set>
@@ -128,27 +131,63 @@ class EsdfMap {
 
  private:
   using Block = map::Block<EsdfVoxel>;
-  struct QueueItem {
+  static constexpr std::uint32_t kNoSlot = std::numeric_limits<std::uint32_t>::max();
+  // An allocated ESDF block with the slots of its 26 neighbours, so that the waves step across block
+  // faces without a hash lookup (the lookups were most of the time), and per voxel the wave that last
+  // expanded it (an epoch; 0 = its value changed since), so no voxel is expanded twice for one value.
+  struct Slot {
     Block* block;
-    std::uint32_t local;  // linear index in the block
-    Index3 voxel;
+    Index3 index;
+    std::array<std::uint32_t, 27> neighbours;  // [(dx+1) + 3 (dy+1) + 9 (dz+1)]; kNoSlot: unallocated
+    std::vector<std::uint8_t> expanded;
+  };
+  // A voxel in a wave: its block's slot, its linear index there, and (lower wave) the squared
+  // distance it had when queued — an entry whose voxel has changed since is stale and skipped.
+  struct Item {
+    std::uint32_t slot;
+    std::uint32_t local;
+    std::int32_t d2;
+  };
+  // A neighbour offset, with its linear offset inside a block (dx + n (dy + n dz), n = block size).
+  struct Step {
+    int dx, dy, dz;
+    std::int32_t d2;
+    std::int32_t linear;
   };
 
-  bool classOf(const Index3& voxel, const EsdfVoxel* stored) const;
+  std::uint32_t allocate(const Index3& block);  // the block's slot, allocating it (virtual class) if new
+  std::uint32_t findSlot(const Index3& block) const;
+  EsdfVoxel& voxel(std::uint32_t slot, std::uint32_t local) { return slots_[slot].block->voxels()[local]; }
+  template <class Fn>
+  void forEachNeighbour(std::uint32_t slot, std::uint32_t local, Fn&& fn);
+  // The stored class of the voxel at `offset` (voxels) from (slot, local); unallocated → virtual.
+  bool classAtOffset(std::uint32_t slot, std::uint32_t local, const std::int16_t offset[3]) const;
+
   bool classOf(const map::OccupancyVoxel* occupancy, const EsdfVoxel* stored) const;  // nullptr: unallocated
   bool virtualClass() const { return config_.unknown_is_occupied; }
   EsdfUpdateStats process(bool everywhere, const std::optional<Vec3>& vehicle);
-  void propagate(std::vector<QueueItem>& changed, EsdfUpdateStats& stats);
-  void seed(const QueueItem& item);
-  bool classAt(const Index3& voxel) const;  // the stored class; unallocated → the virtual class
+  // Raise (when `raise`) from the reset voxels in `cleared`, seed the boundary, then the lower wave.
+  void propagate(std::vector<Item>& cleared, bool raise, EsdfUpdateStats& stats);
+  void seed(const Item& item);
+  void push(std::uint32_t slot, std::uint32_t local, std::int32_t d2);
+  void beginWave();
 
   const map::OccupancyMap* occupancy_;
   EsdfConfig config_;
   map::BlockLayer<EsdfVoxel> layer_;
   std::int32_t max_dist2_ = 0;
+  int shift_ = 0;  // log2(block size)
+  std::array<Step, 26> steps_{};  // the 26-neighbourhood
+  std::vector<Slot> slots_;
+  std::unordered_map<Index3, std::uint32_t, map::Index3Hash> slot_of_;
   std::unordered_set<Index3, map::Index3Hash> dirty_;  // blocks to recheck
   std::unordered_set<Index3, map::Index3Hash> fresh_;  // allocated for the track, never computed
-  std::deque<QueueItem> lower_;
+  // The lower wave's queue by squared distance (a bucket queue: voxels are expanded nearest first,
+  // so most get their final value before they pass it on), and the bucket being expanded.
+  std::vector<std::vector<Item>> buckets_;
+  std::int32_t current_bucket_ = 0;
+  int bucket_shift_ = 0;
+  std::uint8_t epoch_ = 0;
 };
 
 }  // namespace sonarmap::esdf
