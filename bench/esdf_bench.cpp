@@ -2,8 +2,9 @@
 //
 //   BM_EsdfIncremental/<scenario>/<voxel mm>/<local radius m>
 //       maps the scenario frame by frame (io::runMapping, untimed) and times EsdfMap::update after
-//       every frame; one iteration = the whole mission. Counters: median and worst frame (ms),
-//       changed voxels per second (class changes + newly allocated voxels / ESDF time).
+//       every frame; one iteration = the whole mission. Counters: median and worst frame (ms, wall
+//       clock), the median frame's CPU time (ms, this thread), changed voxels per second (class
+//       changes + newly allocated voxels / ESDF wall time), raised and lowered voxels per frame.
 //   BM_EsdfBatch/bridge/100   EsdfMap::rebuild of the whole 0.1 m bridge map; voxels per second.
 //   BM_PlanBridge             the bridge passage of docs/esdf_planning.md on that ESDF.
 // The datasets are simulated once into $TMPDIR/sonarmap_bench_<scenario> (seconds; kept for reuse).
@@ -13,6 +14,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -51,6 +53,19 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// CPU time of the calling thread (s): on the shared machine the wall clock also counts the time other
+// jobs held the core, so both are reported.
+double threadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
 void BM_EsdfIncremental(benchmark::State& state, const std::string& scenario) {
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
   const double voxel = static_cast<double>(state.range(0)) / 1000.0;
@@ -60,16 +75,21 @@ void BM_EsdfIncremental(benchmark::State& state, const std::string& scenario) {
   for (auto _ : state) {
     std::optional<esdf::EsdfMap> field;
     std::optional<Vec3> last;
-    std::vector<double> frame_s;
-    std::uint64_t changed = 0;
+    std::vector<double> frame_s, frame_cpu_s;
+    std::uint64_t changed = 0, raised = 0, lowered = 0;
     io::MappingRunOptions options;
     options.on_frame = [&](const map::OccupancyMap& m, const io::FrameRecord& f, const Pose& pose) {
       const auto t0 = std::chrono::steady_clock::now();
+      const double c0 = threadCpuSeconds();
       if (!field) field.emplace(m, ec);
       const Vec3 p = pose.position();
       field->addTrackSegment(last.value_or(p), p);
       last = p;
-      changed += field->update(f.stats.touched_blocks, p).changed_voxels;
+      const esdf::EsdfUpdateStats s = field->update(f.stats.touched_blocks, p);
+      changed += s.changed_voxels;
+      raised += s.raised_voxels;
+      lowered += s.lowered_voxels;
+      frame_cpu_s.push_back(threadCpuSeconds() - c0);
       frame_s.push_back(secondsSince(t0));
     };
     io::runMapping(d, mappingConfig(scenario, voxel), {}, options);
@@ -82,6 +102,9 @@ void BM_EsdfIncremental(benchmark::State& state, const std::string& scenario) {
     state.counters["worst_frame_ms"] = 1e3 * frame_s.back();
     state.counters["changed_Mvoxels_per_s"] = static_cast<double>(changed) / total / 1e6;
     state.counters["changed_voxels_per_frame"] = static_cast<double>(changed) / static_cast<double>(frame_s.size());
+    state.counters["raised_voxels_per_frame"] = static_cast<double>(raised) / static_cast<double>(frame_s.size());
+    state.counters["lowered_voxels_per_frame"] = static_cast<double>(lowered) / static_cast<double>(frame_s.size());
+    state.counters["median_frame_cpu_ms"] = 1e3 * median(frame_cpu_s);
   }
 }
 BENCHMARK_CAPTURE(BM_EsdfIncremental, lakebed, std::string("lakebed"))
