@@ -187,6 +187,7 @@ class EsdfMap {
   std::vector<std::vector<Item>> buckets_;
   std::int32_t current_bucket_ = 0;
   int bucket_shift_ = 0;
+  bool nearest_first_ = true;  // false: one FIFO bucket (rebuild())
   std::uint8_t epoch_ = 0;
 };
 
