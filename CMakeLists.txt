@@ -26,6 +26,12 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
 endif()
 
+if(SONARMAP_BUILD_FUZZERS)
+  # The fuzz build's compile-time switch: every parser skips its checksum or CRC check, so that
+  # mutated inputs reach the decoding code (fuzz/README.md). Never set in a build that is installed.
+  add_compile_definitions(SONARMAP_FUZZING=1)
+endif()
+
 include(cmake/SonarmapWarnings.cmake)
 include(cmake/SonarmapDependencies.cmake)
 

@@ -1,58 +1,43 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (clang, ASan + UBSan) in build-fuzz and runs each for a bounded time
-# with a seed corpus made from the real data. Environment: FUZZ_TIME (seconds per target, 60),
-# BUILD_DIR (build-fuzz), JOBS (2). Crashes are written to $BUILD_DIR/fuzz/artifacts/.
+# Builds the libFuzzer targets (clang, ASan + UBSan, SONARMAP_FUZZING: checksums and CRCs skipped)
+# in build-fuzz and runs each for a bounded time, starting from its committed seed corpus
+# fuzz/corpus/<target>/ (new inputs go to $BUILD_DIR/fuzz/work/<target>/, never into the repository).
+# Prints one line per target: seconds, executions, coverage (libFuzzer's cov = edges, ft = features)
+# and the result. Environment: FUZZ_TIME (seconds per target, 20), FUZZ_TARGETS (all), BUILD_DIR
+# (build-fuzz), JOBS (2). A crash is saved in $BUILD_DIR/fuzz/artifacts/ and fails the script.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR="${BUILD_DIR:-build-fuzz}"
-FUZZ_TIME="${FUZZ_TIME:-60}"
-DATA="$PWD/tests/data"
+FUZZ_TIME="${FUZZ_TIME:-20}"
+TARGETS="${FUZZ_TARGETS:-oculus aris didson png dataset config map_file learned_model}"
 SAN="-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer"
 
 CXX=clang++ cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSONARMAP_BUILD_FUZZERS=ON \
   -DSONARMAP_BUILD_TESTS=OFF -DSONARMAP_BUILD_BENCHMARKS=OFF -DCMAKE_CXX_FLAGS="$SAN" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
-cmake --build "$BUILD_DIR" --target oculus_fuzz aris_fuzz -j "${JOBS:-2}"
+build_targets=()
+for t in $TARGETS; do build_targets+=("${t}_fuzz"); done
+cmake --build "$BUILD_DIR" --target "${build_targets[@]}" -j "${JOBS:-2}"
 
-corpus="$BUILD_DIR/fuzz/corpus"
-mkdir -p "$corpus/oculus" "$corpus/aris" "$BUILD_DIR/fuzz/artifacts"
-# Seeds: the real Oculus pings, a shrunken copy (4 range rows) so mutations stay fast, and a small
-# two-frame ARIS file (there is no real .aris file in tests/data).
-cp "$DATA/oculus_m1200d/one_ping_8bit.raw" "$corpus/oculus/"
-python3 - "$DATA/oculus_m1200d/one_ping_8bit.raw" "$corpus" <<'PY'
-import struct, sys
-ping = bytearray(open(sys.argv[1], "rb").read())
-rows, beams, off = 4, 256, 2048
-small = ping[:off] + ping[off:off + rows * beams]
-struct.pack_into("<I", small, 10, len(small) - 16)      # payloadSize
-struct.pack_into("<H", small, 106, rows)                 # nRanges
-struct.pack_into("<I", small, 114, rows * beams)         # imageSize
-struct.pack_into("<I", small, 118, len(small))           # messageSize
-open(sys.argv[2] + "/oculus/small_v1.raw", "wb").write(small)
-open(sys.argv[2] + "/oculus/small_v1_x2.raw", "wb").write(small + small)
-def aris(beams_mode, beams, samples, frames):
-    out = bytearray(1024)
-    struct.pack_into("<IIIIII", out, 0, 0x05464444, frames, 0, 0, beams, 0)
-    struct.pack_into("<I", out, 24, samples)
-    for i in range(frames):
-        h = bytearray(1024)
-        struct.pack_into("<IQI", h, 0, i, 1600000000000000 + i * 66667, 0x05464444)
-        struct.pack_into("<I", h, 436, beams_mode)
-        struct.pack_into("<I", h, 452, 20)
-        struct.pack_into("<f", h, 464, 1480.0)
-        struct.pack_into("<I", h, 468, samples)
-        struct.pack_into("<I", h, 476, 2000)
-        struct.pack_into("<I", h, 516, 1)
-        out += h + bytes((k * 7 + i) % 256 for k in range(beams * samples))
-    return out
-open(sys.argv[2] + "/aris/two_frames_48.aris", "wb").write(aris(1, 48, 16, 2))
-open(sys.argv[2] + "/aris/one_frame_128.aris", "wb").write(aris(9, 128, 8, 1))
-PY
-
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:allocator_may_return_null=0}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 status=0
-for t in oculus aris; do
-  echo "== ${t}_fuzz for ${FUZZ_TIME}s"
-  "$BUILD_DIR/fuzz/${t}_fuzz" -max_total_time="$FUZZ_TIME" -max_len=262144 -rss_limit_mb=2048 -print_final_stats=1 \
-    -artifact_prefix="$BUILD_DIR/fuzz/artifacts/${t}-" "$corpus/$t" 2>&1 | tail -n 25 || status=1
+summary=()
+for t in $TARGETS; do
+  seeds="fuzz/corpus/$t"
+  [ -d "$seeds" ] || { echo "error: no seed corpus $seeds"; exit 1; }
+  work="$BUILD_DIR/fuzz/work/$t"
+  log="$BUILD_DIR/fuzz/$t.log"
+  mkdir -p "$work" "$BUILD_DIR/fuzz/artifacts"
+  echo "== ${t}_fuzz for ${FUZZ_TIME}s ($(ls "$seeds" | wc -l) seeds)"
+  rc=0
+  "$BUILD_DIR/fuzz/${t}_fuzz" -max_total_time="$FUZZ_TIME" -rss_limit_mb=2048 -timeout=20 -print_final_stats=1 \
+    -artifact_prefix="$BUILD_DIR/fuzz/artifacts/${t}-" "$work" "$seeds" >"$log" 2>&1 || rc=$?
+  runs="$(grep -oE 'stat::number_of_executed_units: *[0-9]+' "$log" | grep -oE '[0-9]+$' || echo '?')"
+  cov="$(grep -oE 'cov: [0-9]+ ft: [0-9]+' "$log" | tail -1 || true)"
+  if [ "$rc" -eq 0 ]; then result="no findings"; else result="FINDING (exit $rc), see $log"; status=1; tail -n 40 "$log"; fi
+  summary+=("$(printf '%-14s %4ss %10s runs  %-22s %s' "$t" "$FUZZ_TIME" "$runs" "${cov:-cov: ?}" "$result")")
 done
+echo "== fuzz summary"
+printf '%s\n' "${summary[@]}"
 exit $status

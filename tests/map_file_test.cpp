@@ -3,6 +3,7 @@
 
 #include <bit>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iterator>
 #include <random>
@@ -202,6 +203,88 @@ TEST(MapFile, DataChecksumCatchesDataRewrittenByAnotherTool) {
   fs::remove_all(dir);
 }
 
+// Reads a map file's grids and file metadata with OpenVDB, lets `edit` change them, writes the file
+// back and re-stamps the file checksum, as another tool would.
+void rewriteWithOpenVdb(const std::string& path, const std::function<void(openvdb::GridPtrVec&, openvdb::MetaMap&)>& edit) {
+  openvdb::initialize();
+  openvdb::GridPtrVecPtr grids;
+  openvdb::MetaMap::Ptr meta;
+  {
+    openvdb::io::File file(path);
+    file.open(false);
+    grids = file.getGrids();
+    meta = file.getMetadata();
+    file.close();
+  }
+  edit(*grids, *meta);
+  openvdb::io::File file(path);
+  file.write(*grids, *meta);
+  file.close();
+  io::stampFileChecksum(path);
+}
+
+std::string loadError(const std::string& path) {
+  try {
+    io::loadMap(path);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(MapFile, HugeBlockCountIsRefusedBeforeAllocation) {
+  // A few hundred bytes of OpenVDB tiles mark 512³ = 2^27 blocks active (4.4 TB of 16³ blocks); the
+  // metadata agrees and both checksums are valid, so only the memory check can refuse it — from the
+  // counts, before a single block is allocated (this test would exhaust memory otherwise).
+  const std::string dir = tempDir("huge_blocks");
+  const std::string path = dir + "/huge.vdb";
+  map::OccupancyMapConfig c;
+  c.block_size = 16;
+  io::saveMap(map::OccupancyMap(c), path);
+  constexpr std::int64_t kBlocks = std::int64_t{512} * 512 * 512;
+  rewriteWithOpenVdb(path, [&](openvdb::GridPtrVec& grids, openvdb::MetaMap&) {
+    for (auto& g : grids) {
+      if (g->getName() == "blocks")
+        openvdb::gridPtrCast<openvdb::BoolGrid>(g)->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(511)), true);
+      if (g->getName() == "log_odds") g->insertMeta("block_count", openvdb::Int64Metadata(kBlocks));
+    }
+  });
+  ASSERT_LT(fs::file_size(path), 100000u);
+  const std::string msg = loadError(path);
+  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  EXPECT_NE(msg.find("134217728 blocks"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("refused before loading"), std::string::npos) << msg;
+  // The same tiles with the true small count in the metadata: the counts disagree.
+  rewriteWithOpenVdb(path, [&](openvdb::GridPtrVec& grids, openvdb::MetaMap&) {
+    for (auto& g : grids)
+      if (g->getName() == "log_odds") g->insertMeta("block_count", openvdb::Int64Metadata(0));
+  });
+  EXPECT_NE(loadError(path).find("'block_count' says 0"), std::string::npos) << loadError(path);
+  fs::remove_all(dir);
+}
+
+TEST(MapFile, OpenVdbFileOfAnotherProgramIsRefused) {
+  // A valid OpenVDB file with a float grid named like ours but none of sonarmap's metadata.
+  const std::string dir = tempDir("foreign");
+  const std::string path = dir + "/density.vdb";
+  openvdb::initialize();
+  auto grid = openvdb::FloatGrid::create(0.0f);
+  grid->setName("log_odds");
+  grid->tree().setValue(openvdb::Coord(1, 2, 3), 0.5f);
+  openvdb::io::File(path).write({grid});
+  std::string msg = loadError(path);
+  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  EXPECT_NE(msg.find("not a sonarmap map file"), std::string::npos) << msg;
+  // The same after another tool "helpfully" adds our checksum entry: still not a map.
+  openvdb::MetaMap meta;
+  meta.insertMeta("sonarmap_file_checksum_fnv1a64", openvdb::StringMetadata("................"));
+  openvdb::io::File(path).write({grid}, meta);
+  io::stampFileChecksum(path);
+  msg = loadError(path);
+  EXPECT_NE(msg.find("not a sonarmap map file"), std::string::npos) << msg;
+  fs::remove_all(dir);
+}
+
 TEST(MapFile, NotAMapFileIsAnError) {
   const std::string dir = tempDir("notamap");
   writeBytes(dir + "/text.vdb", "hello, this is not OpenVDB\n");
@@ -226,12 +309,7 @@ TEST(MapFile, FailedSaveLeavesExistingFileUntouched) {
     EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
   }
   EXPECT_EQ(readBytes(path), before);
-  // A failure while OpenVDB writes: the temporary's name is taken by a directory.
-  const std::string blocker = path + ".tmp-" + std::to_string(::getpid());
-  fs::create_directories(blocker + "/x");
-  EXPECT_THROW(io::saveMap(m, path), std::runtime_error);
-  EXPECT_EQ(readBytes(path), before);
-  fs::remove_all(blocker);
+  // (A failure in the middle of the write itself: tests/atomic_file_test.cpp.)
   // No temporary left behind.
   size_t files = 0;
   for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir)) ++files;

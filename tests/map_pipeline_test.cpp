@@ -157,6 +157,7 @@ TEST(MapPipeline, FrameOutsidePoseRecordNamesTheLine) {
   const std::string dir = (fs::temp_directory_path() / ("sonarmap_pipeline_bad_" + std::to_string(::getpid()))).string();
   fs::remove_all(dir);
   io::Dataset d = makeDataset(dir);
+  d.frames.resize(4);  // the last frame leaves the record; frame times stay increasing
   d.frames[3].time = 500.0;
   io::writeDatasetIndex(d);
   const io::Dataset dataset = io::readDataset(dir);

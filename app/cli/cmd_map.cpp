@@ -16,6 +16,7 @@
 #include "command.h"
 #include "esdf_options.h"
 #include "sonarmap/io/esdf_file.h"
+#include "sonarmap/io/atomic_file.h"
 #include "sonarmap/io/config.h"
 #include "sonarmap/io/dataset.h"
 #include "sonarmap/io/map_file.h"
@@ -110,6 +111,7 @@ void drawProgress(size_t done, size_t total) {
 
 int run(const MapCommand& c) {
   if (c.format != "vdb") throw std::invalid_argument("--format " + c.format + ": the map file format is vdb (use `sonarmap export` for others)");
+  io::checkOutputDirectory(c.output);  // before the mapping, not after it
   const io::MappingConfig config = c.config.empty() ? io::MappingConfig{} : io::loadMappingConfig(c.config);
   std::unique_ptr<BagDataset> bag;
   if (isBagPath(c.dataset)) bag = std::make_unique<BagDataset>(c);

@@ -19,10 +19,18 @@ bool registerCommand(std::string name, std::string description, CommandSetup set
 
 }  // namespace sonarmap::cli
 
+namespace {
+constexpr int kExitError = 1;  // documented in the help footer and docs/bad_input.md
+constexpr int kExitUsage = 2;
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace sonarmap::cli;
   CLI::App app{"sonarmap: probabilistic 3-D occupancy maps from forward-looking imaging sonar"};
   app.require_subcommand(1);
+  app.footer("Exit status: 0 success; 1 error (bad input, a file that cannot be read or written: the message on stderr\n"
+             "names the file, line or field, and no output is left half-written); 2 usage error (unknown option,\n"
+             "missing argument). See docs/bad_input.md.");
   app.set_version_flag("--version", "sonarmap 0.1.0");
   auto& registry = commandRegistry();
   std::sort(registry.begin(), registry.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
@@ -34,14 +42,15 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version exit 0; every other parse error is a usage error (CLI11's own codes vary).
+    return app.exit(e) == 0 ? 0 : kExitUsage;
   }
   try {
     for (auto& [sub, action] : actions)
       if (sub->parsed()) return action();
   } catch (const std::exception& e) {
     std::cerr << "sonarmap: error: " << e.what() << "\n";
-    return 1;
+    return kExitError;
   }
-  return 1;
+  return kExitError;
 }

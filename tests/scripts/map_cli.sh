@@ -82,7 +82,7 @@ cp -r "$WORK/ds" "$WORK/ds_bad"
 python3 - "$WORK/ds_bad/frames.csv" <<'PY'
 import sys
 p = sys.argv[1]
-lines = open(p).read().splitlines()
+lines = open(p).read().splitlines()[:11]  # line 11 is the last frame: times stay increasing
 cells = lines[10].split(",")
 cells[0] = "999.5"
 lines[10] = ",".join(cells)

@@ -37,6 +37,12 @@ SonarDescription SonarDescription::Uniform(std::string id, int beams, double fov
 void SonarDescription::validate() const {
   if (beams <= 0) fail(id, "beams", "must be positive, got " + std::to_string(beams));
   if (range_bins <= 0) fail(id, "range_bins", "must be positive, got " + std::to_string(range_bins));
+  if (beams > kMaxSonarBeams) fail(id, "beams", "at most " + std::to_string(kMaxSonarBeams) + ", got " + std::to_string(beams));
+  if (range_bins > kMaxSonarRangeBins)
+    fail(id, "range_bins", "at most " + std::to_string(kMaxSonarRangeBins) + ", got " + std::to_string(range_bins));
+  if (static_cast<long long>(beams) * range_bins > kMaxSonarPixels)
+    fail(id, "beams × range_bins", std::to_string(static_cast<long long>(beams) * range_bins) + " pixels, more than the " +
+                                       std::to_string(kMaxSonarPixels) + " an image may have");
   if (!finite(range_min) || !finite(range_max)) fail(id, "range_min_m/range_max_m", "must be finite");
   if (range_min < 0.0) fail(id, "range_min_m", "must not be negative");
   if (range_max <= range_min) fail(id, "range_max_m", "must be greater than range_min_m");

@@ -16,6 +16,13 @@
 
 namespace sonarmap {
 
+// Largest image a sonar description may declare: far above real sonars (the M1200d's 703 × 256,
+// ARIS 3000's 4000 × 128), small enough that one image (2^26 pixels = 256 MiB as float) never
+// exhausts memory. A description beyond them is refused before anything is allocated.
+inline constexpr int kMaxSonarBeams = 65535;
+inline constexpr int kMaxSonarRangeBins = 65535;
+inline constexpr long long kMaxSonarPixels = 1LL << 26;
+
 struct SonarDescription {
   std::string id = "sonar";
   int beams = 0;

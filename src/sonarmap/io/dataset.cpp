@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <iomanip>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -60,7 +61,8 @@ PoseRecord readPoses(const std::string& path, WorldFrame frame, const std::optio
     TimedPose s;
     s.time = t.number(r, ct);
     if (!samples.empty() && !(s.time > samples.back().time))
-      throw std::runtime_error(path + ": line " + std::to_string(t.lines[r]) + ": times must be strictly increasing");
+      throw std::runtime_error(path + ": line " + std::to_string(t.lines[r]) + ": column 't': times must be strictly increasing (" +
+                               std::to_string(s.time) + " s after " + std::to_string(samples.back().time) + " s)");
     const Vec3 p(t.number(r, cp[0]), t.number(r, cp[1]), t.number(r, cp[2]));
     const Vec3 position = geodetic ? geodeticToLocal(*origin, frame, p.x(), p.y(), p.z()) : p;
     Quat q;
@@ -86,11 +88,19 @@ std::vector<FrameEntry> readFrames(const std::string& path, const Dataset& d) {
   std::set<std::string> ids;
   for (const auto& s : d.sensors) ids.insert(s.id);
   std::vector<FrameEntry> frames;
+  std::map<std::string, std::pair<double, int>> last;  // per sensor: time and line of its previous frame
   for (size_t r = 0; r < t.rows.size(); ++r) {
     FrameEntry f{t.number(r, ct), t.rows[r][static_cast<size_t>(cs)], t.rows[r][static_cast<size_t>(ci)]};
     const std::string where = path + ": line " + std::to_string(t.lines[r]);
     if (!ids.count(f.sensor)) throw std::runtime_error(where + ": unknown sensor '" + f.sensor + "'");
     if (f.image.empty()) throw std::runtime_error(where + ": empty image path");
+    // Each sensor's frames in time order: a repeated or backwards time is a logging or merge error.
+    // Different sensors may share a time (sonars triggered together).
+    if (const auto it = last.find(f.sensor); it != last.end() && !(f.time > it->second.first))
+      throw std::runtime_error(where + ": column 't': frames of sensor '" + f.sensor + "' must have strictly increasing times (" +
+                               std::to_string(f.time) + " s after " + std::to_string(it->second.first) + " s on line " +
+                               std::to_string(it->second.second) + ")");
+    last[f.sensor] = {f.time, t.lines[r]};
     frames.push_back(std::move(f));
   }
   return frames;

@@ -106,9 +106,11 @@ LearnedModelFile learnedModelFromJson(const nlohmann::json& doc, const std::stri
                       std::to_string(kLearnedModelVersion) + ")");
   const auto& payload = field(doc, "payload", context, "");
   const auto checksum = get<std::string>(doc, "checksum", context, "");
+#ifndef SONARMAP_FUZZING  // fuzz builds skip the checksum so that mutated files reach the field checks
   if (checksum != checksumOf(payload))
     fail(context, "checksum mismatch: the file is corrupted or was edited (stored " + checksum + ", computed " +
                       checksumOf(payload) + ")");
+#endif
   try {
     const auto& gj = field(payload, "grid", context, "payload.");
     model::CellGrid grid;
@@ -116,7 +118,11 @@ LearnedModelFile learnedModelFromJson(const nlohmann::json& doc, const std::stri
     grid.image_cols = get<int>(gj, "image_cols", context, "payload.grid.");
     grid.cell_range_bins = get<int>(gj, "cell_range_bins", context, "payload.grid.");
     grid.cell_beams = get<int>(gj, "cell_beams", context, "payload.grid.");
-    grid.validate();
+    try {
+      grid.validate();  // before any per-cell table is read or allocated
+    } catch (const std::invalid_argument& e) {
+      fail(context, std::string("payload.grid: ") + e.what());
+    }
     model::IntensityBinning binning(get<std::vector<double>>(payload, "bin_edges", context, "payload."));
     const auto cells = static_cast<size_t>(grid.cells());
     const auto nb = static_cast<size_t>(binning.bins());

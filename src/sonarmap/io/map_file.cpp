@@ -1,6 +1,7 @@
 #include "sonarmap/io/map_file.h"
 
 #include <openvdb/io/File.h>
+#include <unistd.h>
 #include <openvdb/openvdb.h>
 
 #include <algorithm>
@@ -98,6 +99,17 @@ void stampFileChecksumAs(const std::string& file, const std::string& name) {
   io.flush();
   if (!io) throw std::runtime_error(name + ": cannot write the file checksum");
 }
+
+std::uint64_t physicalMemoryBytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+  return pages > 0 && page > 0 ? static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page) : std::uint64_t{1} << 34;
+}
+
+#ifdef SONARMAP_FUZZING
+constexpr bool kFuzzingBuild = true;  // fuzz builds skip both checksums (fuzz/README.md)
+#else
+constexpr bool kFuzzingBuild = false;
+#endif
 
 bool isStored(const map::OccupancyVoxel& v) { return v.observations != 0 || std::bit_cast<std::uint32_t>(v.log_odds) != 0; }
 
@@ -318,7 +330,7 @@ void verifyMapFileChecksum(const std::string& path) {
 map::OccupancyMap loadMap(const std::string& path) {
   initializeOpenVdb();
   if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + ": no such map file");
-  verifyMapFileChecksum(path);
+  if (!kFuzzingBuild) verifyMapFileChecksum(path);  // fuzz builds let mutated files reach the decoder
   openvdb::GridPtrVecPtr grids;
   try {
     openvdb::io::File file(path);
@@ -362,15 +374,28 @@ map::OccupancyMap loadMap(const std::string& path) {
   }
   map::OccupancyMap& m = *result;
   auto& layer = m.layer();
-  for (auto it = blocks->cbeginValueOn(); it; ++it) {
-    const openvdb::Coord b = it.getCoord();
-    layer.allocateBlock(map::Index3(b.x(), b.y(), b.z()));
-  }
+  // Counts first, allocation after: a few bytes of OpenVDB tiles can stand for billions of active
+  // voxels, so the file's counts must agree and the blocks must fit in memory before any is made.
+  const std::int64_t block_count = meta<std::int64_t, openvdb::Int64Metadata>(*log_odds, "block_count", path);
+  if (block_count < 0 || blocks->activeVoxelCount() != static_cast<openvdb::Index64>(block_count))
+    throw std::runtime_error(path + ": corrupt map: grid 'blocks' has " + std::to_string(blocks->activeVoxelCount()) +
+                             " active blocks, the metadata 'block_count' says " + std::to_string(block_count));
   if (log_odds->activeVoxelCount() != static_cast<openvdb::Index64>(stored_voxels) ||
       observations->activeVoxelCount() != static_cast<openvdb::Index64>(stored_voxels))
     throw std::runtime_error(path + ": corrupt map: voxel counts of 'log_odds' (" + std::to_string(log_odds->activeVoxelCount()) +
                              ") and 'observations' (" + std::to_string(observations->activeVoxelCount()) +
                              ") do not match the stored count " + std::to_string(stored_voxels));
+  const long double needed = static_cast<long double>(block_count) * static_cast<long double>(blockMemoryBytes(c.block_size));
+  const long double available = static_cast<long double>(physicalMemoryBytes());
+  if (needed > available)
+    throw std::runtime_error(path + ": map of " + std::to_string(block_count) + " blocks of " + std::to_string(c.block_size) +
+                             "³ voxels needs " + std::to_string(static_cast<double>(needed / (1024.0L * 1024 * 1024))) +
+                             " GiB, more than this machine's " +
+                             std::to_string(static_cast<double>(available / (1024.0L * 1024 * 1024))) + " GiB: refused before loading");
+  for (auto it = blocks->cbeginValueOn(); it; ++it) {
+    const openvdb::Coord b = it.getCoord();
+    layer.allocateBlock(map::Index3(b.x(), b.y(), b.z()));
+  }
   auto oa = observations->getConstAccessor();
   for (auto it = log_odds->cbeginValueOn(); it; ++it) {
     const openvdb::Coord xyz = it.getCoord();
@@ -383,7 +408,7 @@ map::OccupancyMap loadMap(const std::string& path) {
     v->observations = std::bit_cast<std::uint32_t>(count);
   }
   const std::string checksum = hex64(mapChecksum(m));
-  if (checksum != stored_checksum)
+  if (checksum != stored_checksum && !kFuzzingBuild)
     throw std::runtime_error(path + ": checksum mismatch (stored " + stored_checksum + ", computed " + checksum +
                              "): the file is corrupt");
   return std::move(*result);

@@ -1,5 +1,6 @@
 #include "sonarmap/io/mapping_pipeline.h"
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <mutex>
@@ -17,6 +18,7 @@
 #include "sonarmap/io/map_export.h"
 #include "sonarmap/io/map_file.h"
 #include "sonarmap/io/png_image.h"
+#include "sonarmap/model/probability_tensor.h"
 
 namespace sonarmap::io {
 namespace {
@@ -54,7 +56,20 @@ MappingResult runMapping(const Dataset& dataset, const MappingConfig& config, co
                          const MappingRunOptions& options) {
   config.validate();
   const auto t_start = Clock::now();
-  for (const auto& [id, c] : config.sensors) (void)dataset.sensor(id);  // an override for an unknown sensor is an error
+  for (const auto& entry : config.sensors) {  // an override for an unknown sensor is an error (a typo, or the wrong dataset)
+    const std::string& id = entry.first;
+    if (std::none_of(dataset.sensors.begin(), dataset.sensors.end(), [&](const SonarDescription& s) { return s.id == id; }))
+      throw std::invalid_argument("config sensors." + id + ": the dataset '" + dataset.directory + "' has no sensor '" + id + "'");
+  }
+  for (const auto& s : dataset.sensors) {  // a tensor that cannot fit is refused before the first frame
+    const auto& c = config.integratorFor(s.id);
+    const SonarDescription pooled = s.downsampled(c.preprocess.downsample);
+    try {
+      model::checkTensorShape(c.model.elevation_levels, pooled.range_bins, pooled.beams);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("sensor '" + s.id + "': " + e.what());
+    }
+  }
   // Offline: never drop a frame, keep every pose (they are all pushed before the first frame).
   MappingConfig online = config;
   online.mapper.overload = engine::OverloadPolicy::kBlock;
@@ -135,6 +150,11 @@ MappingResult runMapping(const Dataset& dataset, const MappingConfig& config, co
                                std::to_string(png.image.rows()) + " (beams × range bins) but sensor '" + sonar.id +
                                "' has " + std::to_string(sonar.beams) + " × " + std::to_string(sonar.range_bins) +
                                " (" + where + ")");
+    // A 16-bit image under an 8-bit sensor (or the reverse) would be floored and binned in the
+    // wrong units without any visible sign, so it is an error.
+    if (png.bit_depth != sonar.intensity_bits)
+      throw std::runtime_error(image_path + ": " + std::to_string(png.bit_depth) + "-bit image but sensor '" + sonar.id +
+                               "' declares intensity_bits " + std::to_string(sonar.intensity_bits) + " (" + where + ")");
     {
       const std::lock_guard lock(records_mutex);
       records.push_back(std::move(record));

@@ -3,8 +3,12 @@
 #include <png.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <stdexcept>
 
 #include "sonarmap/io/atomic_file.h"
@@ -12,127 +16,264 @@
 namespace sonarmap::io {
 namespace {
 
-struct PngImage {
-  png_image img;
-  PngImage() {
-    std::memset(&img, 0, sizeof img);
-    img.version = PNG_IMAGE_VERSION;
-  }
-  ~PngImage() { png_image_free(&img); }
+// --- libpng without setjmp across C++ objects -------------------------------------------------
+// libpng reports errors by longjmp. C++ makes a longjmp undefined when it would skip a non-trivial
+// destructor, so every function below that calls libpng has only trivially destructible locals and
+// turns the longjmp into a return value; the C++ callers then throw. Memory the decoder writes into
+// is allocated by the caller before the call.
+
+struct MemorySource {  // what the read callback consumes
+  const std::uint8_t* data;
+  std::size_t size;
+  std::size_t pos;
 };
 
-void readInto(const std::string& path, PngImage& p, std::vector<std::uint8_t>& buffer, png_uint_32 format) {
-  if (!png_image_begin_read_from_file(&p.img, path.c_str()))
-    throw std::runtime_error(path + ": cannot read PNG: " + p.img.message);
-  p.img.format = format;
-  buffer.resize(PNG_IMAGE_SIZE(p.img));
-  if (!png_image_finish_read(&p.img, nullptr, buffer.data(), 0, nullptr))
-    throw std::runtime_error(path + ": corrupt PNG: " + p.img.message);
+struct Decoder {  // plain data: safe to longjmp over
+  png_structp png;
+  png_infop info;
+  MemorySource source;
+  char error[256];
+};
+
+struct Header {
+  png_uint_32 width, height;
+  int file_bit_depth, color_type, interlace;
+  int bit_depth;  // of the decoded samples: 8 or 16
+  int channels;   // of the decoded samples: 1 grey, 2 grey+alpha, 3 RGB, 4 RGBA
+  std::size_t row_bytes;
+};
+
+extern "C" void onPngError(png_structp png, png_const_charp message) {
+  auto* d = static_cast<Decoder*>(png_get_error_ptr(png));
+  std::snprintf(d->error, sizeof d->error, "%s", message ? message : "unknown libpng error");
+  png_longjmp(png, 1);
+}
+extern "C" void onPngWarning(png_structp, png_const_charp) {}  // benign (e.g. an unknown chunk)
+
+template <class State>
+bool outOfMemory(State* d) {
+  std::snprintf(d->error, sizeof d->error, "%s", "out of memory");
+  return false;
+}
+
+extern "C" void readFromMemory(png_structp png, png_bytep out, png_size_t n) {
+  auto* d = static_cast<Decoder*>(png_get_io_ptr(png));
+  if (n > d->source.size - d->source.pos) png_error(png, "file is truncated");
+  std::memcpy(out, d->source.data + d->source.pos, n);
+  d->source.pos += n;
+}
+
+// Reads the header and sets up the transformations. Returns false with d->error set on failure.
+bool startDecoding(Decoder* d, Header* h) {
+  d->png = png_create_read_struct(PNG_LIBPNG_VER_STRING, d, onPngError, onPngWarning);
+  if (!d->png) return outOfMemory(d);
+  d->info = png_create_info_struct(d->png);
+  if (!d->info) return outOfMemory(d);
+  if (setjmp(png_jmpbuf(d->png))) return false;
+  png_set_read_fn(d->png, d, readFromMemory);
+  // Dimensions beyond these are refused while reading IHDR, before any image memory is allocated.
+  png_set_user_limits(d->png, kMaxPngSide, kMaxPngSide);
+#ifdef SONARMAP_FUZZING
+  // Fuzz builds accept bad CRCs so that mutated inputs reach the decoder (fuzz/README.md).
+  png_set_crc_action(d->png, PNG_CRC_QUIET_USE, PNG_CRC_QUIET_USE);
+#endif
+  png_read_info(d->png, d->info);
+  h->width = png_get_image_width(d->png, d->info);
+  h->height = png_get_image_height(d->png, d->info);
+  h->file_bit_depth = png_get_bit_depth(d->png, d->info);
+  h->color_type = png_get_color_type(d->png, d->info);
+  h->interlace = png_get_interlace_type(d->png, d->info);
+  // 1/2/4-bit samples: one byte each, values unchanged (no rescaling to 0..255).
+  if (h->file_bit_depth < 8) png_set_packing(d->png);
+  if (h->color_type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(d->png);
+  if (png_get_valid(d->png, d->info, PNG_INFO_tRNS)) png_set_tRNS_to_alpha(d->png);
+  if (h->file_bit_depth == 16 && std::endian::native == std::endian::little) png_set_swap(d->png);
+  png_set_interlace_handling(d->png);  // png_read_image then de-interlaces (Adam7)
+  png_read_update_info(d->png, d->info);
+  h->bit_depth = png_get_bit_depth(d->png, d->info);
+  h->channels = png_get_channels(d->png, d->info);
+  h->row_bytes = png_get_rowbytes(d->png, d->info);
+  return true;
+}
+
+bool finishDecoding(Decoder* d, png_bytepp rows) {
+  if (setjmp(png_jmpbuf(d->png))) return false;
+  png_read_image(d->png, rows);
+  png_read_end(d->png, nullptr);
+  return true;
+}
+
+// The decoded samples, one value per channel, row-major.
+struct Decoded {
+  Header header{};
+  std::vector<std::uint16_t> samples;
+  std::uint16_t at(std::size_t row, std::size_t col, int channel) const {
+    return samples[(row * header.width + col) * static_cast<std::size_t>(header.channels) + static_cast<std::size_t>(channel)];
+  }
+};
+
+Decoded decode(const std::uint8_t* data, std::size_t size, const std::string& name) {
+  Decoder d{};
+  d.source = {data, size, 0};
+  Decoded out;
+  const bool started = startDecoding(&d, &out.header);
+  // C++ from here on: libpng's longjmp target is reset by finishDecoding before it calls libpng.
+  struct Cleanup {
+    Decoder* d;
+    ~Cleanup() { png_destroy_read_struct(&d->png, &d->info, nullptr); }
+  } cleanup{&d};
+  const Header& h = out.header;
+  if (!started) throw std::runtime_error(name + ": not a readable PNG: " + d.error);
+  if (static_cast<std::uint64_t>(h.width) * h.height > kMaxPngPixels)
+    throw std::runtime_error(name + ": PNG is " + std::to_string(h.width) + " × " + std::to_string(h.height) +
+                             " pixels, more than the " + std::to_string(kMaxPngPixels) + " sonarmap reads");
+  if (h.bit_depth != 8 && h.bit_depth != 16)
+    throw std::runtime_error(name + ": unsupported PNG bit depth " + std::to_string(h.bit_depth));
+  std::vector<std::uint8_t> pixels(h.row_bytes * h.height);
+  std::vector<png_bytep> rows(h.height);
+  for (png_uint_32 y = 0; y < h.height; ++y) rows[y] = pixels.data() + static_cast<std::size_t>(y) * h.row_bytes;
+  if (!finishDecoding(&d, rows.data())) throw std::runtime_error(name + ": corrupt PNG: " + d.error);
+  const std::size_t n = static_cast<std::size_t>(h.width) * h.height * static_cast<std::size_t>(h.channels);
+  out.samples.resize(n);
+  if (h.bit_depth == 8) {
+    for (png_uint_32 y = 0; y < h.height; ++y)
+      for (std::size_t i = 0; i < h.width * static_cast<std::size_t>(h.channels); ++i)
+        out.samples[y * h.width * static_cast<std::size_t>(h.channels) + i] = rows[y][i];
+  } else {
+    for (png_uint_32 y = 0; y < h.height; ++y)
+      std::memcpy(out.samples.data() + y * h.width * static_cast<std::size_t>(h.channels), rows[y],
+                  h.width * static_cast<std::size_t>(h.channels) * 2);
+  }
+  return out;
+}
+
+std::vector<std::uint8_t> readFileBytes(const std::string& path) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec) throw std::runtime_error(path + ": cannot read PNG: " + ec.message());
+  if (size > kMaxPngFileBytes)
+    throw std::runtime_error(path + ": file is " + std::to_string(size) + " bytes, more than the " +
+                             std::to_string(kMaxPngFileBytes) + " sonarmap reads as a PNG");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
+  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  if (!in) throw std::runtime_error(path + ": read failed");
+  return bytes;
 }
 
 }  // namespace
 
-GreyPng readGreyPng(const std::string& path) {
-  PngImage probe;
-  if (!png_image_begin_read_from_file(&probe.img, path.c_str()))
-    throw std::runtime_error(path + ": cannot read PNG: " + probe.img.message);
-  // The simplified API reports 16-bit samples through PNG_FORMAT_FLAG_LINEAR.
-  const bool sixteen = (probe.img.format & PNG_FORMAT_FLAG_LINEAR) != 0;
-  png_image_free(&probe.img);
-
+GreyPng decodeGreyPng(const std::uint8_t* data, std::size_t size, const std::string& name) {
+  const Decoded d = decode(data, size, name);
+  const Header& h = d.header;
+  const bool colour = h.channels >= 3;
   GreyPng out;
-  out.bit_depth = sixteen ? 16 : 8;
-  PngImage p;
-  std::vector<std::uint8_t> buffer;
-  if (!sixteen) {
-    readInto(path, p, buffer, PNG_FORMAT_GRAY);
-    out.image = PolarImage(static_cast<int>(p.img.height), static_cast<int>(p.img.width));
-    for (size_t i = 0; i < out.image.data().size(); ++i) out.image.data()[i] = buffer[i];
-  } else {
-    // PNG_FORMAT_LINEAR_Y would apply a gamma transform; read the raw 16-bit samples with the
-    // low-level API instead so intensities stay exactly as recorded.
-    FILE* fp = std::fopen(path.c_str(), "rb");
-    if (!fp) throw std::runtime_error(path + ": cannot open");
-    png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-    png_infop info = png_create_info_struct(png);
-    if (setjmp(png_jmpbuf(png))) {
-      png_destroy_read_struct(&png, &info, nullptr);
-      std::fclose(fp);
-      throw std::runtime_error(path + ": corrupt 16-bit PNG");
+  out.bit_depth = h.bit_depth;
+  out.image = PolarImage(static_cast<int>(h.height), static_cast<int>(h.width));
+  for (std::size_t y = 0; y < h.height; ++y)
+    for (std::size_t x = 0; x < h.width; ++x) {
+      const std::uint16_t v = d.at(y, x, 0);
+      // The colour rule: grey stored as RGB or as a grey palette is read as grey; a pixel whose
+      // channels differ means a rendered or false-colour image, whose intensities are not the sonar's.
+      if (colour && (d.at(y, x, 1) != v || d.at(y, x, 2) != v))
+        throw std::runtime_error(name + ": colour image (pixel at row " + std::to_string(y) + ", column " + std::to_string(x) +
+                                 " is R,G,B = " + std::to_string(v) + "," + std::to_string(d.at(y, x, 1)) + "," +
+                                 std::to_string(d.at(y, x, 2)) +
+                                 "): sonar images must be grey (grey stored as RGB or a grey palette is accepted)");
+      out.image.at(static_cast<int>(y), static_cast<int>(x)) = v;
     }
-    png_init_io(png, fp);
-    png_read_info(png, info);
-    png_set_swap(png);  // host little-endian
-    png_set_strip_alpha(png);
-    if (png_get_color_type(png, info) & PNG_COLOR_MASK_COLOR) png_set_rgb_to_gray_fixed(png, 1, -1, -1);
-    png_read_update_info(png, info);
-    const int w = static_cast<int>(png_get_image_width(png, info)), h = static_cast<int>(png_get_image_height(png, info));
-    std::vector<std::uint16_t> row(static_cast<size_t>(png_get_rowbytes(png, info) / 2));
-    out.image = PolarImage(h, w);
-    for (int y = 0; y < h; ++y) {
-      png_read_row(png, reinterpret_cast<png_bytep>(row.data()), nullptr);
-      for (int x = 0; x < w; ++x) out.image.at(y, x) = row[static_cast<size_t>(x)];
-    }
-    png_destroy_read_struct(&png, &info, nullptr);
-    std::fclose(fp);
-  }
   return out;
+}
+
+GreyPng readGreyPng(const std::string& path) {
+  const std::vector<std::uint8_t> bytes = readFileBytes(path);
+  return decodeGreyPng(bytes.data(), bytes.size(), path);
 }
 
 PolarImage readPngAlpha(const std::string& path) {
-  PngImage p;
-  std::vector<std::uint8_t> buffer;
-  readInto(path, p, buffer, PNG_FORMAT_GA);
-  PolarImage out(static_cast<int>(p.img.height), static_cast<int>(p.img.width));
-  for (size_t i = 0; i < out.data().size(); ++i) out.data()[i] = buffer[2 * i + 1];
+  const std::vector<std::uint8_t> bytes = readFileBytes(path);
+  const Decoded d = decode(bytes.data(), bytes.size(), path);
+  const Header& h = d.header;
+  const bool alpha = h.channels == 2 || h.channels == 4;
+  const double scale = h.bit_depth == 16 ? 255.0 / 65535.0 : 1.0;
+  PolarImage out(static_cast<int>(h.height), static_cast<int>(h.width), 255.0f);  // no alpha: opaque
+  if (alpha)
+    for (std::size_t y = 0; y < h.height; ++y)
+      for (std::size_t x = 0; x < h.width; ++x)
+        out.at(static_cast<int>(y), static_cast<int>(x)) =
+            static_cast<float>(std::round(d.at(y, x, h.channels - 1) * scale));
   return out;
 }
 
-void writeGreyPng(const std::string& path, const PolarImage& image, int bit_depth) {
-  if (bit_depth != 8 && bit_depth != 16) throw std::invalid_argument(path + ": bit depth must be 8 or 16");
+namespace {
+
+struct Encoder {  // plain data: safe to longjmp over
+  png_structp png;
+  png_infop info;
+  std::FILE* fp;
+  char error[256];
+};
+
+// Writes rows (already in the file's sample layout) to d->fp. Returns false with d->error set.
+bool encode(Encoder* d, png_uint_32 width, png_uint_32 height, int bit_depth, int color_type, png_bytepp rows) {
+  d->png = png_create_write_struct(PNG_LIBPNG_VER_STRING, d, onPngError, onPngWarning);
+  if (!d->png) return outOfMemory(d);
+  d->info = png_create_info_struct(d->png);
+  if (!d->info) return outOfMemory(d);
+  if (setjmp(png_jmpbuf(d->png))) return false;
+  png_init_io(d->png, d->fp);
+  png_set_IHDR(d->png, d->info, width, height, bit_depth, color_type, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(d->png, d->info);
+  if (bit_depth == 16 && std::endian::native == std::endian::little) png_set_swap(d->png);
+  png_write_image(d->png, rows);
+  png_write_end(d->png, nullptr);
+  return true;
+}
+
+void writePng(const std::string& path, int rows, int cols, int bit_depth, int color_type, int channels,
+              const std::vector<std::uint8_t>& pixels) {
   writeFileAtomicallyByName(path, [&](const std::string& tmp) {
-    FILE* fp = std::fopen(tmp.c_str(), "wb");
-    if (!fp) throw std::runtime_error(path + ": cannot open for writing");
-    png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-    png_infop info = png_create_info_struct(png);
-    if (setjmp(png_jmpbuf(png))) {
-      png_destroy_write_struct(&png, &info);
-      std::fclose(fp);
-      throw std::runtime_error(path + ": PNG write failed");
-    }
-    png_init_io(png, fp);
-    png_set_IHDR(png, info, static_cast<png_uint_32>(image.cols()), static_cast<png_uint_32>(image.rows()), bit_depth,
-                 PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    png_write_info(png, info);
-    if (bit_depth == 16) png_set_swap(png);
-    const double max_value = bit_depth == 16 ? 65535.0 : 255.0;
-    std::vector<std::uint8_t> row8(static_cast<size_t>(image.cols()));
-    std::vector<std::uint16_t> row16(static_cast<size_t>(image.cols()));
-    for (int y = 0; y < image.rows(); ++y) {
-      for (int x = 0; x < image.cols(); ++x) {
-        const double v = std::clamp(std::round(static_cast<double>(image.at(y, x))), 0.0, max_value);
-        row8[static_cast<size_t>(x)] = static_cast<std::uint8_t>(v);
-        row16[static_cast<size_t>(x)] = static_cast<std::uint16_t>(v);
-      }
-      png_write_row(png, bit_depth == 16 ? reinterpret_cast<png_bytep>(row16.data()) : row8.data());
-    }
-    png_write_end(png, nullptr);
-    png_destroy_write_struct(&png, &info);
-    if (std::fclose(fp) != 0) throw std::runtime_error(path + ": write failed");
+    Encoder d{};
+    d.fp = std::fopen(tmp.c_str(), "wb");
+    if (!d.fp) throw std::runtime_error(path + ": cannot open for writing");
+    const std::size_t row_bytes = static_cast<std::size_t>(cols) * static_cast<std::size_t>(channels) * (bit_depth == 16 ? 2 : 1);
+    std::vector<png_bytep> row_pointers(static_cast<std::size_t>(rows));
+    for (std::size_t y = 0; y < row_pointers.size(); ++y)
+      row_pointers[y] = const_cast<png_bytep>(pixels.data()) + y * row_bytes;  // libpng's API is not const
+    const bool ok = encode(&d, static_cast<png_uint_32>(cols), static_cast<png_uint_32>(rows), bit_depth, color_type,
+                           row_pointers.data());
+    png_destroy_write_struct(&d.png, &d.info);
+    const bool closed = std::fclose(d.fp) == 0;
+    if (!ok) throw std::runtime_error(path + ": PNG write failed: " + d.error);
+    if (!closed) throw std::runtime_error(path + ": write failed");
   });
 }
 
+}  // namespace
+
+void writeGreyPng(const std::string& path, const PolarImage& image, int bit_depth) {
+  if (bit_depth != 8 && bit_depth != 16) throw std::invalid_argument(path + ": bit depth must be 8 or 16");
+  const double max_value = bit_depth == 16 ? 65535.0 : 255.0;
+  const std::size_t n = image.data().size();
+  std::vector<std::uint8_t> pixels(n * (bit_depth == 16 ? 2 : 1));
+  for (std::size_t i = 0; i < n; ++i) {
+    const double v = std::clamp(std::round(static_cast<double>(image.data()[i])), 0.0, max_value);
+    if (bit_depth == 8) {
+      pixels[i] = static_cast<std::uint8_t>(v);
+    } else {
+      const auto s = static_cast<std::uint16_t>(v);
+      std::memcpy(pixels.data() + 2 * i, &s, 2);  // host order; encode() swaps to the file's big-endian
+    }
+  }
+  writePng(path, image.rows(), image.cols(), bit_depth, PNG_COLOR_TYPE_GRAY, 1, pixels);
+}
+
 void writeRgbPng(const std::string& path, int rows, int cols, const std::vector<std::uint8_t>& rgb) {
-  if (rgb.size() != static_cast<size_t>(rows) * static_cast<size_t>(cols) * 3)
+  if (rows < 0 || cols < 0 || rgb.size() != static_cast<size_t>(rows) * static_cast<size_t>(cols) * 3)
     throw std::invalid_argument(path + ": RGB buffer size does not match the image size");
-  writeFileAtomicallyByName(path, [&](const std::string& tmp) {
-    PngImage p;
-    p.img.width = static_cast<png_uint_32>(cols);
-    p.img.height = static_cast<png_uint_32>(rows);
-    p.img.format = PNG_FORMAT_RGB;
-    if (!png_image_write_to_file(&p.img, tmp.c_str(), 0, rgb.data(), 0, nullptr))
-      throw std::runtime_error(path + ": PNG write failed: " + p.img.message);
-  });
+  writePng(path, rows, cols, 8, PNG_COLOR_TYPE_RGB, 3, rgb);
 }
 
 }  // namespace sonarmap::io

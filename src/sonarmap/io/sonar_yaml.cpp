@@ -31,7 +31,9 @@ SonarDescription parseSonar(const YAML::Node& node, const std::string& context) 
   } else {
     const double fov = readDouble(node, "fov_deg", ctx) * kDeg;
     if (!(fov > 0.0) || fov >= 2 * std::numbers::pi) throw YamlError(ctx + ".fov_deg: must be inside (0°, 360°)");
-    if (s.beams <= 0) throw YamlError(ctx + ".beams: must be positive, got " + std::to_string(s.beams));
+    // Checked here, before the bearing table is allocated (validate() repeats it for every source).
+    if (s.beams <= 0 || s.beams > kMaxSonarBeams)
+      throw YamlError(ctx + ".beams: must be in [1, " + std::to_string(kMaxSonarBeams) + "], got " + std::to_string(s.beams));
     s.bearings = SonarDescription::Uniform(s.id, s.beams, fov, 1, 0, 1, 1).bearings;
   }
   if (node["mounting"].IsDefined()) {

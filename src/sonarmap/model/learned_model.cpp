@@ -5,6 +5,8 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "sonarmap/geometry/sonar.h"
+
 namespace sonarmap::model {
 
 // ---------------------------------------------------------------------------------------------
@@ -68,6 +70,16 @@ void CellGrid::validate() const {
   if (cell_range_bins < 1 || cell_beams < 1)
     throw std::invalid_argument("CellGrid: cell size must be ≥ 1 × 1 (got " + std::to_string(cell_range_bins) + " × " +
                                 std::to_string(cell_beams) + ")");
+  // The sonar image limits (geometry/sonar.h), checked before any per-cell table is allocated; they
+  // also keep cellRows() · cellCols() inside int.
+  if (image_rows > kMaxSonarRangeBins || image_cols > kMaxSonarBeams ||
+      static_cast<long long>(image_rows) * image_cols > kMaxSonarPixels)
+    throw std::invalid_argument("CellGrid: image size " + std::to_string(image_rows) + " × " + std::to_string(image_cols) +
+                                " exceeds the sonar image limits (" + std::to_string(kMaxSonarRangeBins) + " range bins, " +
+                                std::to_string(kMaxSonarBeams) + " beams, " + std::to_string(kMaxSonarPixels) + " pixels)");
+  if (cell_range_bins > kMaxSonarRangeBins || cell_beams > kMaxSonarBeams)
+    throw std::invalid_argument("CellGrid: cell size " + std::to_string(cell_range_bins) + " × " + std::to_string(cell_beams) +
+                                " exceeds the sonar image limits");
 }
 
 HistogramAccumulator::HistogramAccumulator(CellGrid grid, IntensityBinning binning)

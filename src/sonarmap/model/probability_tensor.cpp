@@ -14,13 +14,29 @@
 
 namespace sonarmap::model {
 
+void checkTensorShape(int levels, int range_bins, int beams) {
+  if (levels <= 0 || range_bins <= 0 || beams <= 0) throw std::invalid_argument("ProbabilityTensor: empty shape");
+  const long long cells = static_cast<long long>(levels) * range_bins * beams;  // < 2^63: each factor < 2^31
+  if (cells > kMaxTensorCells)
+    throw std::invalid_argument("model.elevation_levels: a tensor of " + std::to_string(levels) + " levels × " +
+                                std::to_string(range_bins) + " range bins × " + std::to_string(beams) + " beams = " +
+                                std::to_string(cells) + " cells is more than the " + std::to_string(kMaxTensorCells) +
+                                " allowed (4 GiB); use fewer elevation levels or pool the image (preprocess.downsample)");
+}
+
+namespace {
+size_t checkedCells(int levels, int range_bins, int beams) {
+  checkTensorShape(levels, range_bins, beams);
+  return static_cast<size_t>(levels) * static_cast<size_t>(range_bins) * static_cast<size_t>(beams);
+}
+}  // namespace
+
 ProbabilityTensor::ProbabilityTensor(int levels, int range_bins, int beams, std::vector<double> level_elevations)
     : levels_(levels),
       range_bins_(range_bins),
       beams_(beams),
       level_elevations_(std::move(level_elevations)),
-      data_(static_cast<size_t>(levels) * static_cast<size_t>(range_bins) * static_cast<size_t>(beams), 0.0f) {
-  if (levels <= 0 || range_bins <= 0 || beams <= 0) throw std::invalid_argument("ProbabilityTensor: empty shape");
+      data_(checkedCells(levels, range_bins, beams), 0.0f) {
   if (level_elevations_.size() != static_cast<size_t>(levels))
     throw std::invalid_argument("ProbabilityTensor: one elevation per level expected");
   level_step_ = levels > 1 ? (level_elevations_.back() - level_elevations_.front()) / (levels - 1) : 0.0;

@@ -13,6 +13,13 @@
 
 namespace sonarmap::model {
 
+// Most cells (levels × range bins × beams) a tensor may have: 2^30 floats = 4 GiB. A max-size image
+// (kMaxSonarPixels) fits at 11 levels; beyond this, fewer elevation levels or pooling are needed.
+inline constexpr long long kMaxTensorCells = 1LL << 30;
+// Throws std::invalid_argument naming model.elevation_levels when a tensor of this shape would be
+// empty or larger than kMaxTensorCells — before anything is allocated.
+void checkTensorShape(int levels, int range_bins, int beams);
+
 class ProbabilityTensor {
  public:
   ProbabilityTensor() = default;
