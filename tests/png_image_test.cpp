@@ -2,9 +2,12 @@
 // grey values at 8 and 16 bit, interlacing, grey stored as colour, real colour refused, corrupt,
 // truncated and oversized files refused with the file's name.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <thread>
 #include <stdexcept>
 #include <string>
 
@@ -77,6 +80,24 @@ TEST(PngImage, OversizedHeaderIsRefusedBeforeAllocation) {
   const std::string msg = errorOf(testData("png/huge_header.png"));
   EXPECT_NE(msg.find("60000 × 60000"), std::string::npos) << msg;
   EXPECT_NE(msg.find("more than"), std::string::npos) << msg;
+}
+
+TEST(PngImage, NamedPipeIsReadLikeAFile) {
+  // A pipe has no size until it is read: the reader streams it (the streaming Mapper's tests and
+  // users feeding frames through pipes rely on this).
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("sonarmap_png_fifo_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string fifo = (dir / "frame.png").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string source = testData("png/grey8.png");
+  std::thread writer([&] {
+    std::ifstream in(source, std::ios::binary);
+    std::ofstream(fifo, std::ios::binary) << in.rdbuf();
+  });
+  const GreyPng piped = readGreyPng(fifo);
+  writer.join();
+  EXPECT_EQ(piped.image, readGreyPng(testData("png/grey8.png")).image);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(PngImage, WriteReadRoundTripAndAlpha) {

@@ -35,7 +35,7 @@ printf 't,x,y,z,qw,qx,qy,qz\n0,0,0,1,1,0,0,0\n1,0.1,0,1,1,0,0,0\n2,0.2,0,1,1,0,0
 printf 't,sensor,image\n0.5,s,images/0.png\n1.5,s,images/1.png\n' > "$GOOD/frames.csv"
 cp "$PNG/grey8.png" "$GOOD/images/0.png"
 cp "$PNG/grey8.png" "$GOOD/images/1.png"
-"$BIN" map "$GOOD" -o "$WORK/reference" -q >/dev/null || fail "the valid dataset does not map"
+"$BIN" map "$GOOD" -o "$WORK/reference" -q --voxels-csv >/dev/null || fail "the valid dataset does not map"
 [ "$(wc -l < "$WORK/reference/voxels.csv")" -gt 10 ] || fail "the valid dataset maps to (almost) nothing"
 
 DS="$WORK/ds"
@@ -70,7 +70,7 @@ expect() {
 accept() {
   local id="$1"
   rm -rf "$OUT"
-  "$BIN" map "$DS" -o "$OUT" -q >/dev/null 2>"$WORK/stderr" || { cat "$WORK/stderr"; fail "$id: refused"; }
+  "$BIN" map "$DS" -o "$OUT" -q --voxels-csv >/dev/null 2>"$WORK/stderr" || { cat "$WORK/stderr"; fail "$id: refused"; }
   cmp -s "$OUT/voxels.csv" "$WORK/reference/voxels.csv" || fail "$id: a different map than the plain input"
   rm -rf "$OUT"
   ran+=("$id")

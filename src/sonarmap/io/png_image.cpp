@@ -147,18 +147,22 @@ Decoded decode(const std::uint8_t* data, std::size_t size, const std::string& na
   return out;
 }
 
+// Reads by streaming, not by the file's size, so that named pipes and other special files work
+// (the size of a pipe is unknown until it is read) and the size limit holds for them too.
 std::vector<std::uint8_t> readFileBytes(const std::string& path) {
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(path, ec);
-  if (ec) throw std::runtime_error(path + ": cannot read PNG: " + ec.message());
-  if (size > kMaxPngFileBytes)
-    throw std::runtime_error(path + ": file is " + std::to_string(size) + " bytes, more than the " +
-                             std::to_string(kMaxPngFileBytes) + " sonarmap reads as a PNG");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open");
-  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
-  in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  if (!in) throw std::runtime_error(path + ": read failed");
+  if (!in) throw std::runtime_error(path + ": cannot open (" + (std::filesystem::exists(path) ? "not readable" : "no such file") + ")");
+  std::vector<std::uint8_t> bytes;
+  constexpr std::size_t kChunk = std::size_t{1} << 16;
+  while (in) {
+    if (bytes.size() > kMaxPngFileBytes)
+      throw std::runtime_error(path + ": file is more than the " + std::to_string(kMaxPngFileBytes) + " bytes sonarmap reads as a PNG");
+    const std::size_t old_size = bytes.size();
+    bytes.resize(old_size + kChunk);
+    in.read(reinterpret_cast<char*>(bytes.data() + old_size), static_cast<std::streamsize>(kChunk));
+    bytes.resize(old_size + static_cast<std::size_t>(in.gcount()));
+  }
+  if (in.bad()) throw std::runtime_error(path + ": read failed");
   return bytes;
 }
 
