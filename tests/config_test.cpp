@@ -62,7 +62,7 @@ TEST(Config, EmptyFileIsTheDefaults) {
 
 TEST(Config, ValuesUnitsAndOverrides) {
   const std::string path = writeTemp("custom.yaml", R"(
-preprocess: {floor_threshold: 12, downsample: 2, pooling: max}
+preprocess: {detector: floor, floor_threshold: 12, downsample: 2, pooling: max}
 model:
   mode: carving
   lambda: 0.3
@@ -78,7 +78,8 @@ sensors:
 )");
   const io::MappingConfig c = io::loadMappingConfig(path);
   fs::remove(path);
-  EXPECT_EQ(c.integrator.preprocess.floor_threshold, 12.0);
+  EXPECT_EQ(c.integrator.preprocess.detection.detector, DetectorKind::kFloor);
+  EXPECT_EQ(c.integrator.preprocess.detection.floor_threshold, 12.0);
   EXPECT_EQ(c.integrator.preprocess.downsample, 2);
   EXPECT_EQ(c.integrator.preprocess.pooling, PoolingMode::kMax);
   EXPECT_EQ(c.integrator.model.mode, model::CarvingMode::kCarving);
@@ -123,6 +124,12 @@ TEST(Config, ErrorsNameFileLineAndField) {
   EXPECT_NE(e.find("fusion"), std::string::npos) << e;
   e = errorOf("model: [1, 2\n");
   EXPECT_NE(e.find("bad.yaml"), std::string::npos) << e;
+  e = errorOf("preprocess: {detector: cfar}\n");
+  EXPECT_NE(e.find("preprocess.detector"), std::string::npos) << e;
+  e = errorOf("model: {silent_beams: always}\n");
+  EXPECT_NE(e.find("silent_beams"), std::string::npos) << e;
+  e = errorOf("integrator: {max_free_log_odds_per_frame: -1}\n");
+  EXPECT_NE(e.find("max_free_log_odds_per_frame"), std::string::npos) << e;
 }
 
 // parseMappingConfig takes text (config.h exposes no parser types): empty text is the defaults, the

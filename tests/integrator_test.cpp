@@ -233,7 +233,7 @@ TEST(TensorIntegrator, ExactAtTensorNodes) {
     TensorIntegratorConfig config;
     config.free_space = FreeSpaceMode::kNone;
     config.preprocess.downsample = 1;  // the tensor at the sonar's own resolution
-    config.preprocess.floor_threshold = 0.0;  // every pixel of the raw image is a return
+    config.preprocess.detection = {DetectorKind::kFloor, 0.0};  // every pixel of the raw image is a return
     config.model.elevation_levels = c.levels;
     map::OccupancyMapConfig mc;
     mc.voxel_size = v;
@@ -270,7 +270,7 @@ TEST(TensorIntegrator, SingleBoresightReturnRaisesOnlyItsNeighbourhood) {
   config.free_space = FreeSpaceMode::kNone;
   config.model.first_return_free_log_odds = 0.0;  // source A's model: no negative evidence at all
   config.preprocess.downsample = 1;  // the tensor at the sonar's own resolution
-  config.preprocess.floor_threshold = 0.0;  // every pixel of the raw image is a return
+  config.preprocess.detection = {DetectorKind::kFloor, 0.0};  // every pixel of the raw image is a return
   const model::ModelSigmas sigma = model::resolveSigmas(config.model, sonar);
   map::OccupancyMapConfig mc;
   mc.voxel_size = 0.025;
@@ -352,14 +352,28 @@ TEST(TensorIntegrator, UpToLastReturnLeavesOccludedSpaceAlone) {
   }
 }
 
-TEST(TensorIntegrator, EmptyImageFreesTheWholeFieldOfView) {
+TEST(TensorIntegrator, EmptyImageCarvesOnlyWhenSilenceIsTrusted) {
   const SonarDescription sonar = SonarDescription::Uniform("e", 16, 30 * kDeg, 20, 0.0, 2.0, 10 * kDeg);
-  // Default: up_to_last_return, and a beam without returns is free to range_max, both for the
-  // compensation (−ΔP) and for the first-return free space (−4); source A's model: −ΔP only.
-  for (const double first_return_free : {4.0, 0.0}) {
+  // median_last_return: a frame without any return carves nothing (no beam with a return to take the
+  // median of): every voxel of the FOV is observed and stays at 0. max_range (the default, as
+  // before): the compensation (−ΔP) and the first-return free space (−4) everywhere
+  // (max_free_log_odds_per_frame limits only voxels that were occupied: none here); source A's
+  // model: −ΔP only.
+  struct Case {
+    model::SilentBeams silent;
+    double first_return_free, cap, expected;
+  };
+  const TensorIntegratorConfig defaults;
+  const double dp = defaults.free_space_log_odds;
+  for (const Case& c : {Case{model::SilentBeams::kMedianLastReturn, 4.0, 2.0, 0.0}, Case{model::SilentBeams::kNone, 4.0, 2.0, 0.0},
+                        Case{model::SilentBeams::kMaxRange, 4.0, 0.0, -(4.0 + dp)}, Case{model::SilentBeams::kMaxRange, 4.0, 2.0, -(4.0 + dp)},
+                        Case{model::SilentBeams::kMaxRange, 0.0, 2.0, -dp}}) {
     TensorIntegratorConfig config;
-    if (first_return_free == 0.0) config.model.first_return_free_log_odds = 0.0;
-    ASSERT_EQ(config.model.first_return_free_log_odds, first_return_free);
+    EXPECT_EQ(config.model.silent_beams, model::SilentBeams::kMaxRange);
+    EXPECT_EQ(config.max_free_log_odds_per_frame, 0.0);
+    config.model.silent_beams = c.silent;
+    config.model.first_return_free_log_odds = c.first_return_free;
+    config.max_free_log_odds_per_frame = c.cap;
     map::OccupancyMapConfig mc;
     mc.voxel_size = 0.1;
     mc.block_size = 4;
@@ -367,12 +381,13 @@ TEST(TensorIntegrator, EmptyImageFreesTheWholeFieldOfView) {
     const FrameStats stats = TensorIntegrator(config).integrate(m, sonar, Pose(), PolarImage(20, 16));
     EXPECT_EQ(stats.returns, 0u);
     EXPECT_GT(stats.voxels_updated, 0u);
-    const float expected = -static_cast<float>(config.free_space_log_odds + first_return_free);
+    size_t observed = 0;
     m.layer().forEachVoxel([&](const map::Index3&, const map::OccupancyVoxel& voxel) {
-      if (voxel.observations > 0) {
-        EXPECT_NEAR(voxel.log_odds, expected, 1e-6);
-      }
+      if (voxel.observations == 0) return;
+      ++observed;
+      EXPECT_NEAR(voxel.log_odds, c.expected, 1e-6) << model::toString(c.silent) << " cap " << c.cap;
     });
+    EXPECT_EQ(observed, stats.voxels_updated);
   }
 }
 

@@ -70,15 +70,33 @@ TEST(Preprocess, PercentilePoolingMatchesNumPyLinear) {
   EXPECT_NEAR(poolImage(shuffled, 2, PoolingMode::kPercentile, 80.0).at(0, 0), 5.4, 1e-5);
 }
 
-TEST(Preprocess, FloorThenPoolAndSizes) {
+TEST(Preprocess, PoolThenFloorAndSizes) {
   PreprocessConfig cfg;
-  cfg.floor_threshold = 10;
+  cfg.detect_before_pooling = false;
+  cfg.detection.detector = DetectorKind::kFloor;
+  cfg.detection.floor_threshold = 10;
   cfg.downsample = 2;
-  cfg.pooling = PoolingMode::kMax;
+  cfg.pooling = PoolingMode::kAverage;
   const PolarImage out = preprocessImage(ramp(), cfg);
-  EXPECT_EQ(out.at(0, 0), 0.0f);  // {0, 1, 5, 6} all floored
-  EXPECT_EQ(out.at(0, 2), 0.0f);  // {4, 9}
-  EXPECT_EQ(out.at(1, 0), 16.0f);
+  EXPECT_EQ(out.at(0, 0), 0.0f);   // mean {0, 1, 5, 6} = 3 < 10
+  EXPECT_EQ(out.at(0, 2), 0.0f);   // mean {4, 9} = 6.5
+  EXPECT_EQ(out.at(1, 0), 13.0f);  // mean {10, 11, 15, 16}
+  EXPECT_EQ(out.at(1, 2), 16.5f);  // mean {14, 19}
+  // Pooling runs on intensities before detection: one bright pixel in a block of noise does not make
+  // an 80th-percentile block a return (floored first, the block would be {0, 0, 0, 200} → 200·0.4).
+  PolarImage speckle(2, 2, 5.0f);
+  speckle.at(0, 1) = 200.0f;
+  cfg.pooling = PoolingMode::kPercentile;
+  cfg.detection.floor_threshold = 30;
+  EXPECT_NEAR(poolImage(speckle, 2, PoolingMode::kPercentile, 80.0).at(0, 0), 5.0 + 0.4 * 195.0, 1e-4);
+  PolarImage lone(2, 2, 5.0f);
+  lone.at(0, 1) = 60.0f;  // 80th percentile of {5, 5, 5, 60} = 5 + 0.4·55 = 27 < 30
+  EXPECT_EQ(preprocessImage(lone, cfg).at(0, 0), 0.0f);
+  // detect_before_pooling: floor at full resolution, then pool the survivors: {0, 0, 0, 60} pools to
+  // 0.4·60 (the 80th percentile of a mask is non-zero when one pixel is: max-like).
+  cfg.detect_before_pooling = true;
+  EXPECT_FLOAT_EQ(preprocessImage(lone, cfg).at(0, 0), 0.4f * 60.0f);
+  cfg.detect_before_pooling = false;
   // A's M1200d example: 440 × 512 by 4 → 110 × 128; a ragged 703 × 256 by 4 → 176 × 64.
   EXPECT_EQ(poolImage(PolarImage(440, 512), 4, PoolingMode::kAverage).rows(), 110);
   EXPECT_EQ(poolImage(PolarImage(440, 512), 4, PoolingMode::kAverage).cols(), 128);

@@ -19,6 +19,7 @@
 
 #include "command.h"
 #include "sonarmap/eval/first_return_score.h"
+#include "sonarmap/image/detection.h"
 #include "sonarmap/image/preprocess.h"
 #include "sonarmap/io/atomic_file.h"
 #include "sonarmap/io/learned_model_file.h"
@@ -40,7 +41,23 @@ struct EvalCommand {
   std::vector<double> floor_thresholds{10, 20, 30, 40, 50, 60, 70, 80};
   std::vector<double> bayes_thresholds{0.6, 0.9, 0.99, 0.999};
   std::vector<double> aris_thresholds{10, 20, 30, 40, 50};
+  // The mapper's return detector (image/detection.h) at these threshold_sigmas, with the default
+  // pooling; the default itself is always included.
+  std::vector<double> detector_sigmas{3.0, 3.5, 4.0, 5.0, 6.0};
 };
+
+// The return mask of `sonarmap map`'s front end at the image's own resolution (sonarmap detect).
+PolarImage detectorMask(const PolarImage& image, const PreprocessConfig& pre) {
+  return upsampleMask(preprocessImage(image, pre), pre.downsample, image.rows(), image.cols());
+}
+
+// The default first, then the other sigmas of the sweep.
+std::vector<double> sigmaSweep(const std::vector<double>& extra) {
+  std::vector<double> out{PreprocessConfig{}.detection.threshold_sigmas};
+  for (double k : extra)
+    if (k != out.front()) out.push_back(k);
+  return out;
+}
 
 std::string pct(double v) {
   char buf[32];
@@ -132,6 +149,23 @@ nlohmann::json evalDidson(const EvalCommand& c, std::ostream& md) {
        << pct(static_cast<double>(total.missed) / static_cast<double>(std::max(total.annotated_beams, 1L))) << " | "
        << pct2(total.pixelFalseAlarmRate()) << " | " << total.unannotated_with_detection << " / " << total.unannotated_beams << " |\n";
     out["floor"].push_back({{"threshold", t}, {"score", scoreJson(total)}});
+  }
+  md << "\n";
+
+  md << "Return detector of `sonarmap map` (default pooling " << PreprocessConfig{}.downsample << " × "
+     << PreprocessConfig{}.downsample << ", noise_floor; first row = the defaults), all frames:\n\n"
+     << "| threshold_sigmas | detected | early (false alarm before return) | missed | pixel false-alarm rate in front | unannotated beams with a detection |\n"
+     << "|---|---|---|---|---|---|\n";
+  for (double k : sigmaSweep(c.detector_sigmas)) {
+    PreprocessConfig pre;
+    pre.detection.threshold_sigmas = k;
+    eval::FirstReturnScore total;
+    for (const auto& f : frames) total += eval::scoreFirstReturns(detectorMask(f.image, pre), 1e-9, f.first_return, c.tolerance);
+    md << "| " << k << (k == PreprocessConfig{}.detection.threshold_sigmas ? " (default)" : "") << " | "
+       << pct(total.detectionRate()) << " | " << pct(total.earlyRate()) << " | "
+       << pct(static_cast<double>(total.missed) / static_cast<double>(std::max(total.annotated_beams, 1L))) << " | "
+       << pct2(total.pixelFalseAlarmRate()) << " | " << total.unannotated_with_detection << " / " << total.unannotated_beams << " |\n";
+    out["detector"].push_back({{"threshold_sigmas", k}, {"score", scoreJson(total)}});
   }
   md << "\n";
 
@@ -244,6 +278,34 @@ nlohmann::json evalAris(const EvalCommand& c, std::ostream& md) {
                             {"background_in_fan_removed", frac(bfr, bg_fan)}});
   }
   md << "\n";
+  md << "Return detector of `sonarmap map` on the Cartesian images (rows as range bands; default pooling; first row = the defaults):\n\n"
+     << "| threshold_sigmas | object pixels kept | wall pixels kept | background removed (all) | background removed (inside fan) |\n"
+     << "|---|---|---|---|---|\n";
+  for (double k : sigmaSweep(c.detector_sigmas)) {
+    PreprocessConfig pre;
+    pre.detection.threshold_sigmas = k;
+    long ok = 0, wk = 0, br = 0, bfr = 0;
+    for (size_t n = 0; n < im.size(); ++n) {
+      const PolarImage det = detectorMask(im[n], pre);
+      for (size_t i = 0; i < im[n].data().size(); ++i) {
+        const float l = mask[n].data()[i];
+        const bool kept = det.data()[i] != 0.0f;
+        ok += kept && l >= 1 && l <= 10;
+        wk += kept && l == 11;
+        br += !kept && l == 0;
+        bfr += !kept && l == 0 && fan[i];
+      }
+    }
+    auto frac = [](long a, long b) { return b ? static_cast<double>(a) / static_cast<double>(b) : 0.0; };
+    md << "| " << k << (k == PreprocessConfig{}.detection.threshold_sigmas ? " (default)" : "") << " | " << pct(frac(ok, objects))
+       << " | " << pct(frac(wk, walls)) << " | " << pct(frac(br, bg)) << " | " << pct(frac(bfr, bg_fan)) << " |\n";
+    out["detector"].push_back({{"threshold_sigmas", k},
+                               {"object_kept", frac(ok, objects)},
+                               {"wall_kept", frac(wk, walls)},
+                               {"background_removed", frac(br, bg)},
+                               {"background_in_fan_removed", frac(bfr, bg_fan)}});
+  }
+  md << "\n";
   return out;
 }
 
@@ -281,6 +343,8 @@ const bool registered = registerCommand(
       sub.add_option("--floor-thresholds", c->floor_thresholds, "DIDSON flooring thresholds")->capture_default_str();
       sub.add_option("--bayes-thresholds", c->bayes_thresholds, "Bayesian-image thresholds")->capture_default_str();
       sub.add_option("--aris-thresholds", c->aris_thresholds, "ARIS flooring thresholds")->capture_default_str();
+      sub.add_option("--detector-sigmas", c->detector_sigmas, "threshold_sigmas of the return detector to evaluate besides the default")
+          ->capture_default_str();
       return [c] { return run(*c); };
     });
 

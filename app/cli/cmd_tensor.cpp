@@ -99,7 +99,9 @@ int run(TensorCommand& c) {
                      {"probability_epsilon", c.options.model.probability_epsilon},
                      {"intensity_weighted", c.options.model.intensity_weighted},
                      {"first_return_free_log_odds", c.options.model.first_return_free_log_odds},
-                     {"floor_threshold", c.options.preprocess.floor_threshold},
+                     {"detector", toString(c.options.preprocess.detection.detector)},
+                     {"threshold_sigmas", c.options.preprocess.detection.threshold_sigmas},
+                     {"floor_threshold", c.options.preprocess.detection.floor_threshold},
                      {"downsample", c.options.preprocess.downsample},
                      {"pooling", toString(c.options.preprocess.pooling)},
                      {"percentile", c.options.preprocess.percentile}};

@@ -18,8 +18,12 @@ void ModelOptions::addTo(CLI::App& app) {
                  "Log-odds subtracted in front of each beam's first return (ours; 0 = source A's model)")
       ->default_val(model.first_return_free_log_odds);
   app.add_flag("--intensity-weighted", model.intensity_weighted, "Scale λ by intensity / full scale per return");
-  app.add_option("--floor", preprocess.floor_threshold, "Flooring threshold (intensities below become 0)")
-      ->default_val(preprocess.floor_threshold);
+  app.add_option("--detector", detector, "Return detection: noise_floor (default: thresholds from the frame's noise) or floor")
+      ->check(CLI::IsMember({"noise_floor", "floor"}));
+  app.add_option("--threshold-sigmas", preprocess.detection.threshold_sigmas, "noise_floor: threshold in noise sigmas")
+      ->default_val(preprocess.detection.threshold_sigmas);
+  app.add_option("--floor", preprocess.detection.floor_threshold, "floor: flooring threshold in raw units (intensities below are not returns)")
+      ->default_val(preprocess.detection.floor_threshold);
   app.add_option("--downsample", preprocess.downsample, "Pooling factor k (k × k blocks)")->default_val(preprocess.downsample);
   app.add_option("--pooling", pooling, "Pooling: percentile (default), average or max")
       ->check(CLI::IsMember({"percentile", "average", "max"}));
@@ -33,6 +37,7 @@ void ModelOptions::resolve() {
   model.sigma_azimuth = sigma_azimuth_deg * kDeg;
   model.sigma_elevation = sigma_elevation_deg * kDeg;
   preprocess.pooling = poolingModeFromString(pooling);
+  preprocess.detection.detector = detectorKindFromString(detector);
   model.validate();
   preprocess.validate();
 }

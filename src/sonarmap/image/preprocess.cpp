@@ -24,8 +24,7 @@ PoolingMode poolingModeFromString(const std::string& s) {
 }
 
 void PreprocessConfig::validate() const {
-  if (!std::isfinite(floor_threshold) || floor_threshold < 0.0)
-    throw std::invalid_argument("preprocess.floor_threshold: must be a non-negative number");
+  detection.validate();
   if (downsample < 1 || downsample > 64) throw std::invalid_argument("preprocess.downsample: must be in [1, 64]");
   if (!(percentile >= 0.0 && percentile <= 100.0))
     throw std::invalid_argument("preprocess.percentile: must be in [0, 100]");
@@ -85,8 +84,9 @@ PolarImage poolImage(const PolarImage& image, int factor, PoolingMode mode, doub
 
 PolarImage preprocessImage(const PolarImage& image, const PreprocessConfig& config) {
   config.validate();
-  PolarImage out = config.floor_threshold > 0.0 ? floorImage(image, config.floor_threshold) : image;
-  return poolImage(out, config.downsample, config.pooling, config.percentile);
+  if (config.detect_before_pooling)
+    return poolImage(detectReturns(image, config.detection), config.downsample, config.pooling, config.percentile);
+  return detectReturns(poolImage(image, config.downsample, config.pooling, config.percentile), config.detection);
 }
 
 }  // namespace sonarmap

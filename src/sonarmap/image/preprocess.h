@@ -1,6 +1,12 @@
 #pragma once
-// Image preprocessing of source A (ch. 4): flooring, then k × k pooling. After preprocessing
-// every non-zero pixel is one return.
+// Image preprocessing: k × k pooling of the intensities [A 4.2], then return detection
+// (detection.h: thresholds from the frame's noise statistics by default, or source A's raw flooring
+// [A 4.1]). After preprocessing every non-zero pixel is one return.
+//
+// Order: pooling runs on the intensities BEFORE detection, so that percentile pooling can reject
+// speckle (a lone bright pixel does not raise the 80th percentile of its block much) and the
+// detector sees the pooled noise statistics. Flooring first and pooling the binary result (the
+// order before) made the 80th percentile of four values non-zero whenever one was: max pooling.
 //
 // Ragged edges: when the image size is not a multiple of k, the last row/column of blocks is
 // partial and pools over the pixels that exist (the output has ceil(rows/k) × ceil(cols/k)
@@ -10,6 +16,7 @@
 // last block row holding range bins 700–702 only. tests/preprocess_test.cpp checks this by hand.
 #include <string>
 
+#include "sonarmap/image/detection.h"
 #include "sonarmap/image/polar_image.h"
 
 namespace sonarmap {
@@ -20,13 +27,16 @@ std::string toString(PoolingMode mode);
 PoolingMode poolingModeFromString(const std::string& s);  // "average" | "max" | "percentile"
 
 struct PreprocessConfig {
-  // Intensities below it become 0 [A 4.1]; 0 keeps everything. Raw intensity units: 30 suits 8-bit
-  // images (A used 10–50 on its real image; on the simulated lakebed, Rayleigh noise of mean 7.7 exceeds
-  // 30 in ~6e-6 of the pixels). 16-bit sonars need their own value (per-sensor override), e.g. 30·257.
-  // Measured in docs/experiments.md (lakebed F1: floor 0 → every pixel a return; 30 → 0.69).
-  double floor_threshold = 30.0;
-  // Pooling factor k [A 4.2]; 1 = no pooling. 2 (80th-percentile pooling) fills speckle gaps of the
-  // floor returns and measured better than 1 and 4 on the lakebed (docs/experiments.md); A used 4.
+  // What counts as a return (detection.h): source A's raw flooring (default), or thresholds in noise
+  // sigmas from each frame's own statistics (`detector: noise_floor`).
+  DetectionConfig detection;
+  // Order of pooling and detection. pool_then_detect: the detector sees pooled intensities, so a
+  // percentile can reject speckle. detect_then_pool: detection at the sonar's own resolution, then
+  // the binary result is pooled (with the percentile pooling of a mask, a block is a return when any
+  // of its pixels is: it keeps the sparse speckle peaks of weak, extended echoes such as a far
+  // seabed). Measured in docs/detection.md.
+  bool detect_before_pooling = true;
+  // Pooling factor k [A 4.2]; 1 = no pooling. 2 with the 80th percentile (docs/detection.md).
   int downsample = 2;
   PoolingMode pooling = PoolingMode::kPercentile;
   double percentile = 80.0;      // for percentile pooling, in [0, 100] (A: 80th)
@@ -34,9 +44,11 @@ struct PreprocessConfig {
   void validate() const;
 };
 
+// Intensities below `threshold` become 0 [A 4.1] (detectReturns with DetectorKind::kFloor).
 PolarImage floorImage(const PolarImage& image, double threshold);
 // Percentile of each block with linear interpolation between order statistics (NumPy's default).
 PolarImage poolImage(const PolarImage& image, int factor, PoolingMode mode, double percentile = 80.0);
+// Pooling, then detection: the image the sensor model sees (sonar.downsampled(k) describes it).
 PolarImage preprocessImage(const PolarImage& image, const PreprocessConfig& config);
 
 }  // namespace sonarmap

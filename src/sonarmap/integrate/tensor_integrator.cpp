@@ -41,6 +41,9 @@ void TensorIntegratorConfig::validate() const {
   if (!std::isfinite(free_space_log_odds) || free_space_log_odds < 0.0)
     throw std::invalid_argument("integrator.free_space_log_odds: must be finite and >= 0, got " +
                                 std::to_string(free_space_log_odds));
+  if (!std::isfinite(max_free_log_odds_per_frame) || max_free_log_odds_per_frame < 0.0)
+    throw std::invalid_argument("integrator.max_free_log_odds_per_frame: must be finite and >= 0 (0 = no limit), got " +
+                                std::to_string(max_free_log_odds_per_frame));
 }
 
 namespace {
@@ -75,7 +78,7 @@ PreparedFrame prepareImage(const TensorIntegratorConfig& config, const SonarDesc
   prep.tensor = model::buildProbabilityTensor(prep.ds, image, config.model, options, &tstats);
   prep.returns = tstats.returns;
   if (config.free_space == FreeSpaceMode::kUpToLastReturn) {
-    prep.last_return.assign(static_cast<size_t>(prep.ds.beams), sonar.range_max);
+    prep.last_return.assign(static_cast<size_t>(prep.ds.beams), model::silentBeamFreeRange(prep.ds, image, config.model.silent_beams));
     for (int b = 0; b < image.cols(); ++b)
       for (int row = image.rows() - 1; row >= 0; --row)
         if (image.at(row, b) != 0.0f) {
@@ -106,6 +109,11 @@ FramePrep prepareFrame(const TensorIntegratorConfig& config, const SonarDescript
   FramePrep prep = prepareImage(config, sonar, raw, stencils_for);
   attachToMap(config, prep, map, world_from_sonar, stats);
   return prep;
+}
+
+// TensorIntegratorConfig::max_free_log_odds_per_frame: an occupied voxel loses at most −min_delta.
+inline float limitLoss(const map::OccupancyVoxel& voxel, float delta, float occupied, float min_delta) {
+  return voxel.log_odds >= occupied && delta < min_delta ? min_delta : delta;
 }
 
 // Free-space limit at a fractional beam index (linear between beams, clamped to the outer beams).
@@ -335,6 +343,7 @@ struct FastContext {
   double level0 = 0, inv_level_step = 0;
   double bin_r0 = 0, inv_bin = 0;  // bin = (r − bin_r0)·inv_bin
   float free_delta = 0;
+  float min_delta = 0;  // −max_free_log_odds_per_frame: no frame lowers a voxel by more
 
   FastContext(const TensorIntegratorConfig& c, const SonarDescription& s, const FramePrep& p, const Pose& world_from_sonar,
               double voxel_size, int block_size)
@@ -361,6 +370,8 @@ struct FastContext {
     inv_bin = 1.0 / p.ds.binSize();
     bin_r0 = p.ds.range_min + 0.5 * p.ds.binSize();
     free_delta = static_cast<float>(-c.free_space_log_odds);
+    min_delta = c.max_free_log_odds_per_frame > 0.0 ? static_cast<float>(-c.max_free_log_odds_per_frame)
+                                                    : -std::numeric_limits<float>::infinity();
   }
 
   // Calls fn(linear_voxel_index, x, y, z, r²) for every voxel centre of the block in the FOV (sensor
@@ -579,6 +590,7 @@ FrameStats TensorIntegrator::apply(map::OccupancyMap& map, const SonarDescriptio
   const auto t1 = Clock::now();
 
   // 3. The update: each block is one task; each voxel is written by exactly one task.
+  const float occupied = map.occupiedLogOdds();
   std::vector<std::uint64_t> counts(candidates.size(), 0);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, candidates.size()), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t i = range.begin(); i != range.end(); ++i) {
@@ -589,13 +601,13 @@ FrameStats TensorIntegrator::apply(map::OccupancyMap& map, const SonarDescriptio
       auto run = [&](const FastContext::BlockPlan& plan, const SubBox& part) {
         if (plan.kind == BlockKind::kConstant) {
           ctx.sweep(candidates[i], part, [&](size_t idx, double, double, double, double) {
-            map.update(voxels[idx], plan.constant);
+            map.update(voxels[idx], limitLoss(voxels[idx], plan.constant, occupied, ctx.min_delta));
             ++count;
             return true;
           });
         } else {
           ctx.sweep(candidates[i], part, [&](size_t idx, double px, double py, double pz, double r2) {
-            map.update(voxels[idx], ctx.delta(px, py, pz, r2, plan));
+            map.update(voxels[idx], limitLoss(voxels[idx], ctx.delta(px, py, pz, r2, plan), occupied, ctx.min_delta));
             ++count;
             return true;
           });
@@ -651,7 +663,10 @@ FrameStats integrateReference(const TensorIntegratorConfig& config, map::Occupan
         const double value = prep.tensor.interpolate(prep.tensor.elevationToLevel(s.elevation),
                                                      prep.ds.rangeToBin(s.range), beam);
         const double delta = value + freeSpaceDelta(config, prep, s.range, beam);
-        map.update(layer.allocateVoxel(v), static_cast<float>(delta));
+        map::OccupancyVoxel& voxel = layer.allocateVoxel(v);
+        map.update(voxel, limitLoss(voxel, static_cast<float>(delta), map.occupiedLogOdds(),
+                                    config.max_free_log_odds_per_frame > 0.0 ? static_cast<float>(-config.max_free_log_odds_per_frame)
+                                                                             : -std::numeric_limits<float>::infinity()));
         ++stats.voxels_updated;
         touched.insert(layer.voxelToBlock(v));
       }

@@ -18,7 +18,8 @@
 //     the bearing table (azimuthToBeam), level through ProbabilityTensor::elevationToLevel; outside the
 //     outermost nodes the tensor is constant (ProbabilityTensor::interpolate clamps).
 //   * kUpToLastReturn: per beam of the preprocessed image, the last return is the centre range of its
-//     farthest non-zero pixel; a beam without any return is free all the way (limit = range_max). At a
+//     farthest non-zero pixel; a beam without any return is free up to model::silentBeamFreeRange
+//     (model.silent_beams; default: the median of the other beams' last returns). At a
 //     voxel the limit is linearly interpolated in the fractional beam index (clamped to the outer
 //     beams); the voxel is compensated iff its range is strictly below the limit.
 #include <cstdint>
@@ -63,6 +64,17 @@ struct TensorIntegratorConfig {
   // Share each return's evidence along its elevation arc by the map's current belief
   // (elevation_attribution.h). Reads the map before the frame's update.
   ElevationAttributionConfig elevation_attribution;
+  // No frame lowers an OCCUPIED voxel (log-odds ≥ the map's occupancy threshold before the frame)
+  // by more than this: the sum of the tensor's evidence and the compensation is limited to
+  // −max_free_log_odds_per_frame there. One frame in which a surface is missed (a dropout, a
+  // detection gap with an echo behind it) then cannot flip a voxel that many frames saw occupied:
+  // from the occupied clamp (+4.6) such a frame leaves it at +0.6, still above the threshold (+0.51);
+  // a second one flips it. Without it, first-return free space (−4) plus ΔP (−0.3) took a clamped
+  // voxel to +0.3 in one frame. Voxels that are not occupied get the full evidence. 0 = no limit, the
+  // default for now: 4 (with silent_beams median_last_return) cost the lakebed F1 target of the
+  // earlier issue (0.805 → 0.761 at 89 frames), a limit of 2 another 0.03 at 30 frames
+  // (docs/detection.md). Dropout test with 4: tests/free_space_test.cpp.
+  double max_free_log_odds_per_frame = 0.0;
 
   void validate() const;  // throws std::invalid_argument naming the field ("integrator.free_space_log_odds: …")
 };

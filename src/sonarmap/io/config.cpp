@@ -26,10 +26,22 @@ struct Field {
 
 std::vector<Field> preprocessFields(const PreprocessConfig& p) {
   return {
-      {"floor_threshold", p.floor_threshold, "intensities below it become 0 [A 4.1]; 0 keeps every pixel (raw intensity units; 30 suits 8-bit, 16-bit needs ~7700)"},
-      {"downsample", p.downsample, "pooling factor k: k x k pixel blocks become one [A 4.2]; 1 = no pooling (2: measured best, docs/experiments.md)"},
+      {"downsample", p.downsample, "pooling factor k: k x k blocks of intensities become one, before detection [A 4.2]; 1 = no pooling"},
       {"pooling", toString(p.pooling), "percentile | average | max; A prefers percentile pooling"},
       {"percentile", p.percentile, "percentile of percentile pooling, in [0, 100] (A: 80th)"},
+      {"detect_before_pooling", p.detect_before_pooling,
+       "true: detect at the sonar's resolution, then pool the returns; false: pool the intensities, then detect (docs/detection.md)"},
+      {"detector", toString(p.detection.detector),
+       "noise_floor: thresholds from each frame's noise statistics (docs/detection.md) | floor: raw flooring [A 4.1]"},
+      {"threshold_sigmas", p.detection.threshold_sigmas,
+       "noise_floor: threshold in robust noise sigmas above the band's median (4.12 = Pfa 1e-4 for Rayleigh noise)"},
+      {"band_rows", p.detection.band_rows, "noise_floor: rows (after pooling) per range band of the noise statistics"},
+      {"max_band_ratio", p.detection.max_band_ratio,
+       "noise_floor: largest threshold ratio between adjacent bands (lower envelope: returns filling a band are not noise)"},
+      {"min_neighbours", p.detection.min_neighbours,
+       "noise_floor: of its 8 neighbours, how many must also exceed the threshold (noise spikes are isolated, echoes extended)"},
+      {"floor_threshold", p.detection.floor_threshold,
+       "floor: intensities below it are not returns (raw units: depends on the bit depth and gain)"},
   };
 }
 
@@ -47,6 +59,8 @@ std::vector<Field> modelFields(const model::SensorModelConfig& m) {
       {"intensity_reference", m.intensity_reference, "intensity of full weight; <= 0: full scale of the sonar's bit depth"},
       {"first_return_free_log_odds", m.first_return_free_log_odds,
        "log-odds subtracted in front of each beam's first return (no echo from any elevation there; ours); 0 = source A's model"},
+      {"silent_beams", model::toString(m.silent_beams),
+       "max_range | median_last_return | none: how far a beam without returns is free (median: of the other beams' last returns)"},
   };
 }
 
@@ -56,6 +70,8 @@ std::vector<Field> integratorFields(const integrate::TensorIntegratorConfig& c) 
        "none | whole_fov | up_to_last_return: which FOV voxels get the free-space compensation [A 6.4]"},
       {"free_space_log_odds", c.free_space_log_odds,
        "compensation subtracted per frame (log-odds); ~1/4 of one return (+1.1), ~15 empty frames to free"},
+      {"max_free_log_odds_per_frame", c.max_free_log_odds_per_frame,
+       "an occupied voxel loses at most this per frame (log-odds; 0 = no limit): 4 = one missed echo cannot flip a clamped voxel"},
       {"elevation_attribution", c.elevation_attribution.enabled,
        "true: share each return's evidence along its elevation arc by the map's belief (ours, docs/integration.md)"},
       {"elevation_attribution_exponent", c.elevation_attribution.exponent,
@@ -163,10 +179,17 @@ void checked(const YAML::Node& node, const std::string& context, Fn&& fn) {
 PreprocessConfig parsePreprocess(const YAML::Node& n, const std::string& ctx, PreprocessConfig p) {
   if (!n.IsDefined()) return p;
   requireKeysOf(n, preprocessFields(p), ctx);
-  p.floor_threshold = readDouble(n, "floor_threshold", ctx, p.floor_threshold);
   p.downsample = readInt(n, "downsample", ctx, p.downsample);
   checked(n["pooling"], ctx + ".pooling", [&] { p.pooling = poolingModeFromString(readString(n, "pooling", ctx, toString(p.pooling))); });
   p.percentile = readDouble(n, "percentile", ctx, p.percentile);
+  p.detect_before_pooling = readBool(n, "detect_before_pooling", ctx, p.detect_before_pooling);
+  checked(n["detector"], ctx + ".detector",
+          [&] { p.detection.detector = detectorKindFromString(readString(n, "detector", ctx, toString(p.detection.detector))); });
+  p.detection.threshold_sigmas = readDouble(n, "threshold_sigmas", ctx, p.detection.threshold_sigmas);
+  p.detection.band_rows = readInt(n, "band_rows", ctx, p.detection.band_rows);
+  p.detection.max_band_ratio = readDouble(n, "max_band_ratio", ctx, p.detection.max_band_ratio);
+  p.detection.min_neighbours = readInt(n, "min_neighbours", ctx, p.detection.min_neighbours);
+  p.detection.floor_threshold = readDouble(n, "floor_threshold", ctx, p.detection.floor_threshold);
   return p;
 }
 
@@ -186,6 +209,9 @@ model::SensorModelConfig parseModel(const YAML::Node& n, const std::string& ctx,
   m.intensity_weighted = readBool(n, "intensity_weighted", ctx, m.intensity_weighted);
   m.intensity_reference = readDouble(n, "intensity_reference", ctx, m.intensity_reference);
   m.first_return_free_log_odds = readDouble(n, "first_return_free_log_odds", ctx, m.first_return_free_log_odds);
+  checked(n["silent_beams"], ctx + ".silent_beams", [&] {
+    m.silent_beams = model::silentBeamsFromString(readString(n, "silent_beams", ctx, model::toString(m.silent_beams)));
+  });
   return m;
 }
 
@@ -197,6 +223,7 @@ integrate::TensorIntegratorConfig parseIntegratorSection(const YAML::Node& n, co
     c.free_space = integrate::freeSpaceModeFromString(readString(n, "free_space", ctx, integrate::toString(c.free_space)));
   });
   c.free_space_log_odds = readDouble(n, "free_space_log_odds", ctx, c.free_space_log_odds);
+  c.max_free_log_odds_per_frame = readDouble(n, "max_free_log_odds_per_frame", ctx, c.max_free_log_odds_per_frame);
   auto& a = c.elevation_attribution;
   a.enabled = readBool(n, "elevation_attribution", ctx, a.enabled);
   a.exponent = readDouble(n, "elevation_attribution_exponent", ctx, a.exponent);

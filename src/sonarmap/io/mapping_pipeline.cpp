@@ -150,11 +150,11 @@ MappingResult runMapping(const Dataset& dataset, const MappingConfig& config, co
                                std::to_string(png.image.rows()) + " (beams × range bins) but sensor '" + sonar.id +
                                "' has " + std::to_string(sonar.beams) + " × " + std::to_string(sonar.range_bins) +
                                " (" + where + ")");
-    // A 16-bit image under an 8-bit sensor (or the reverse) would be floored and binned in the
-    // wrong units without any visible sign, so it is an error.
-    if (png.bit_depth != sonar.intensity_bits)
-      throw std::runtime_error(image_path + ": " + std::to_string(png.bit_depth) + "-bit image but sensor '" + sonar.id +
-                               "' declares intensity_bits " + std::to_string(sonar.intensity_bits) + " (" + where + ")");
+    try {
+      requireSensorBitDepth(png, image_path, sonar);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(std::string(e.what()) + " (" + where + ")");
+    }
     {
       const std::lock_guard lock(records_mutex);
       records.push_back(std::move(record));

@@ -257,6 +257,21 @@ void writePng(const std::string& path, int rows, int cols, int bit_depth, int co
 
 }  // namespace
 
+
+void requireSensorBitDepth(const GreyPng& png, const std::string& path, const SonarDescription& sonar) {
+  const std::string declared = "sensor '" + sonar.id + "' is declared " + std::to_string(sonar.intensity_bits) +
+                               "-bit (intensity_bits " + std::to_string(sonar.intensity_bits) + ")";
+  if (png.bit_depth > 8 && sonar.intensity_bits <= 8)
+    throw std::runtime_error(path + ": " + std::to_string(png.bit_depth) + "-bit image, but " + declared +
+                             " in the sensor description");
+  const double full_scale = std::ldexp(1.0, sonar.intensity_bits) - 1.0;
+  for (float v : png.image.data())
+    if (v > full_scale)
+      throw std::runtime_error(path + ": intensity " + std::to_string(static_cast<long>(v)) + " exceeds the " +
+                               std::to_string(static_cast<long>(full_scale)) + " of a " + std::to_string(sonar.intensity_bits) +
+                               "-bit sensor: " + declared + " in the sensor description");
+}
+
 void writeGreyPng(const std::string& path, const PolarImage& image, int bit_depth) {
   if (bit_depth != 8 && bit_depth != 16) throw std::invalid_argument(path + ": bit depth must be 8 or 16");
   const double max_value = bit_depth == 16 ? 65535.0 : 255.0;

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "sonarmap/geometry/sonar.h"
 #include "sonarmap/image/polar_image.h"
 
 namespace sonarmap::io {
@@ -33,6 +34,11 @@ struct GreyPng {
 GreyPng readGreyPng(const std::string& path);
 // The same from bytes in memory; `name` stands for the file in errors (also the fuzz entry point).
 GreyPng decodeGreyPng(const std::uint8_t* data, std::size_t size, const std::string& name);
+// Refuses an image that does not fit the sensor's declared bit depth: a 16-bit PNG for a sonar
+// declared 8-bit (intensity_bits ≤ 8), or any value above 2^intensity_bits − 1 (e.g. a 12-bit sonar
+// stored in 16 bits must stay below 4096). Throws std::runtime_error naming the file, the image's
+// and the declared bit depth.
+void requireSensorBitDepth(const GreyPng& png, const std::string& path, const SonarDescription& sonar);
 // Reads only the alpha channel (0–255; 255 where the file has none), for annotation masks.
 PolarImage readPngAlpha(const std::string& path);
 

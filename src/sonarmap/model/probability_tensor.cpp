@@ -135,6 +135,26 @@ class Accumulator {
   double epsilon_;
 };
 
+}  // namespace
+
+double silentBeamFreeRange(const SonarDescription& sonar, const PolarImage& image, SilentBeams mode) {
+  if (mode == SilentBeams::kNone) return sonar.range_min;
+  if (mode == SilentBeams::kMaxRange) return sonar.range_max;
+  std::vector<double> last;
+  for (int b = 0; b < image.cols(); ++b)
+    for (int r = image.rows() - 1; r >= 0; --r)
+      if (image.at(r, b) != 0.0f) {
+        last.push_back(sonar.binCentre(r));
+        break;
+      }
+  if (last.empty()) return sonar.range_min;
+  const auto mid = last.begin() + static_cast<std::ptrdiff_t>(last.size() / 2);
+  std::nth_element(last.begin(), mid, last.end());
+  return *mid;
+}
+
+namespace {
+
 // First row of every beam's first return (rows() for a beam without one).
 std::vector<int> firstReturnRows(const PolarImage& image) {
   std::vector<int> first(static_cast<size_t>(image.cols()), image.rows());
@@ -147,12 +167,16 @@ std::vector<int> firstReturnRows(const PolarImage& image) {
   return first;
 }
 
-// The first-return free space of a cell at row i of a beam whose first return is at row `first`.
+// The first-return free space of a cell at row i of a beam whose first return is at row `first`. A
+// silent beam (first = range_bins) is treated as if its first return were at `silent_limit`
+// (silentBeamFreeRange; +inf for SilentBeams::kMaxRange: free over the whole beam, no taper), and
+// cells at or beyond that limit get nothing.
 template <class Cdf>
 double firstReturnFree(const SonarDescription& sonar, const SensorModelConfig& config, const ModelSigmas& sigma, int i,
-                       int first, Cdf& cdf) {
+                       int first, double silent_limit, Cdf& cdf) {
   const double strength = config.first_return_free_log_odds;
-  const double r_first = first < sonar.range_bins ? sonar.binCentre(first) : std::numeric_limits<double>::infinity();
+  const double r_first = first < sonar.range_bins ? sonar.binCentre(first) : silent_limit;
+  if (!(sonar.binCentre(i) < r_first)) return 0.0;
   // fc runs from −½ (o ≤ −3) to 0 (o = 0): a smooth edge in front of the return.
   const double o = std::isinf(r_first) ? -kWindowSupport : (sonar.binCentre(i) - r_first) / sigma.range;
   return o <= -3.0 ? -strength : 2.0 * strength * rangeFactor(CarvingMode::kCarving, o, cdf);
@@ -196,6 +220,12 @@ SONARMAP_SIMD_CLONES void addStencil(float* __restrict dst, size_t level_stride,
   }
 }
 
+// SensorModelConfig::silent_beams as the limit firstReturnFree takes.
+double silentLimit(const SonarDescription& sonar, const PolarImage& image, const SensorModelConfig& config) {
+  return config.silent_beams == SilentBeams::kMaxRange ? std::numeric_limits<double>::infinity()
+                                                       : silentBeamFreeRange(sonar, image, config.silent_beams);
+}
+
 // The stencil path (TensorOptions::stencils): every return adds its beam's precomputed stencil, then the
 // first-return free space; in parallel over bands of rows, each band owning its rows of every level, so
 // every cell receives its contributions in the serial order (returns row by row, beam by beam). Only
@@ -208,6 +238,7 @@ void buildWithStencils(const SonarDescription& sonar, const PolarImage& image, c
   const int radius = stencils.rowRadius(), stencil_rows = 2 * radius + 1;
   const bool free_space = config.first_return_free_log_odds > 0.0;
   const std::vector<int> first = free_space ? firstReturnRows(image) : std::vector<int>{};
+  const double silent_limit = free_space ? silentLimit(sonar, image, config) : 0.0;
   constexpr int kBand = 8;
   const int bands = (rows + kBand - 1) / kBand;
   const size_t level_stride = static_cast<size_t>(rows) * static_cast<size_t>(cols);
@@ -237,7 +268,7 @@ void buildWithStencils(const SonarDescription& sonar, const PolarImage& image, c
             const int f = first[static_cast<size_t>(beam)];
             const bool in_front = i < f;
             free_row[static_cast<size_t>(beam)] =
-                in_front ? static_cast<float>(firstReturnFree(sonar, config, sigma, i, f, local)) : 0.0f;
+                in_front ? static_cast<float>(firstReturnFree(sonar, config, sigma, i, f, silent_limit, local)) : 0.0f;
             any |= in_front;
           }
           if (!any) continue;
@@ -256,12 +287,13 @@ void buildWithStencils(const SonarDescription& sonar, const PolarImage& image, c
 void addFirstReturnFreeSpace(const SonarDescription& sonar, const PolarImage& image, const SensorModelConfig& config,
                              const ModelSigmas& sigma, ProbabilityTensor& tensor, QcdfCounter& cdf) {
   const std::vector<int> first = firstReturnRows(image);
+  const double silent_limit = silentLimit(sonar, image, config);
   std::vector<float> free_row(static_cast<size_t>(image.cols()));
   for (int i = 0; i < image.rows(); ++i) {
     bool any = false;
     for (int b = 0; b < image.cols(); ++b) {
       const int f = first[static_cast<size_t>(b)];
-      free_row[static_cast<size_t>(b)] = i < f ? static_cast<float>(firstReturnFree(sonar, config, sigma, i, f, cdf)) : 0.0f;
+      free_row[static_cast<size_t>(b)] = i < f ? static_cast<float>(firstReturnFree(sonar, config, sigma, i, f, silent_limit, cdf)) : 0.0f;
       any |= i < f;
     }
     if (!any) continue;

@@ -83,6 +83,12 @@ struct TensorBuildStats {
 // Elevation of each tensor level for a sonar and a level count.
 std::vector<double> tensorLevelElevations(const SonarDescription& sonar, int levels);
 
+// The range up to which a beam of `image` (detected returns: non-zero = return; `sonar` describes it)
+// that has no return counts as empty (SensorModelConfig::silent_beams): range_min (nothing) for
+// kNone and for an image without any return, range_max for kMaxRange, else the median over the beams
+// with a return of their last return's bin centre.
+double silentBeamFreeRange(const SonarDescription& sonar, const PolarImage& image, SilentBeams mode);
+
 // `sonar` must describe `image` (same beams and bins, i.e. after any downsampling).
 // Throws std::invalid_argument on a size mismatch or a bad config.
 ProbabilityTensor buildProbabilityTensor(const SonarDescription& sonar, const PolarImage& image,

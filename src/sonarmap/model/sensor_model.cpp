@@ -8,6 +8,22 @@ namespace sonarmap::model {
 std::string toString(CarvingMode mode) { return mode == CarvingMode::kCarving ? "carving" : "no_carving"; }
 std::string toString(TensorCombination c) { return c == TensorCombination::kMax ? "max" : "log_odds_sum"; }
 
+std::string toString(SilentBeams s) {
+  switch (s) {
+    case SilentBeams::kNone: return "none";
+    case SilentBeams::kMedianLastReturn: return "median_last_return";
+    case SilentBeams::kMaxRange: return "max_range";
+  }
+  return "median_last_return";
+}
+
+SilentBeams silentBeamsFromString(const std::string& s) {
+  if (s == "none") return SilentBeams::kNone;
+  if (s == "median_last_return") return SilentBeams::kMedianLastReturn;
+  if (s == "max_range") return SilentBeams::kMaxRange;
+  throw std::invalid_argument("model.silent_beams: expected 'none', 'median_last_return' or 'max_range', got '" + s + "'");
+}
+
 CarvingMode carvingModeFromString(const std::string& s) {
   if (s == "no_carving") return CarvingMode::kNoCarving;
   if (s == "carving") return CarvingMode::kCarving;

@@ -16,9 +16,20 @@ namespace sonarmap::model {
 
 enum class CarvingMode { kNoCarving, kCarving };
 enum class TensorCombination { kLogOddsSum, kMax };
+// How far a beam with no detected return is evidence of empty space (first-return free space and
+// the integrator's up-to-last-return compensation). Silence is only evidence where a return would
+// have been detected; beyond the ranges where this frame detects anything at all, it says little
+// (weak targets, spreading and absorption, a dropout of the whole ping).
+enum class SilentBeams {
+  kNone,              // a silent beam carves nothing
+  kMedianLastReturn,  // up to the median, over the beams with a return, of their last return
+  kMaxRange,          // up to range_max (default, as before: a dropout carves the whole FOV)
+};
 
 std::string toString(CarvingMode mode);
 std::string toString(TensorCombination combination);
+std::string toString(SilentBeams silent);  // "none" | "median_last_return" | "max_range"
+SilentBeams silentBeamsFromString(const std::string& s);
 CarvingMode carvingModeFromString(const std::string& s);            // "no_carving" | "carving"
 TensorCombination tensorCombinationFromString(const std::string& s);  // "log_odds_sum" | "max"
 
@@ -39,12 +50,19 @@ struct SensorModelConfig {
   // Free space in front of each beam's FIRST return (ours): no echo came back from any elevation at
   // those ranges, so the whole arc there is empty. Every tensor cell nearer than the first return
   // of its beam gets −first_return_free_log_odds (tapered to 0 over the 3σ_r before the return by
-  // the carving range factor); a beam without returns is free out to range_max. Unlike the carving
+  // the carving range factor); a beam without returns is free up to silentBeamFreeRange (see
+  // silent_beams), as if its first return were there. Unlike the carving
   // model it never carves in front of later returns, which is what erases objects on the floor.
   // 0 switches it off (source A's model exactly). Default 4, measured on the lakebed (30 frames,
   // docs/experiments.md): F1 0.689 → 0.732 (precision 0.590 → 0.656, recall 0.828 → 0.827); 8 and 16
   // add little, and 4 is enough to outweigh the +1.1 of one return.
   double first_return_free_log_odds = 4.0;
+  // Beams without any return: how far their silence is free space (SilentBeams). The median over the
+  // beams of the frame that do return is a range at which this frame demonstrably detects; a few
+  // false alarms far out do not move it, and a frame with no return at all carves nothing (dropout
+  // test in tests/free_space_test.cpp). Not the default yet: with the loss limit it cost the lakebed
+  // F1 target of the earlier issue (0.805 → 0.761 at 89 frames, docs/detection.md).
+  SilentBeams silent_beams = SilentBeams::kMaxRange;
 
   void validate() const;  // throws std::invalid_argument naming the field
 };

@@ -1,0 +1,91 @@
+#pragma once
+// Return detection: which pixels of a (pooled) polar image are echoes and which are noise.
+//
+// The default detector sets its threshold from the frame's own noise statistics, so it needs no
+// raw-unit parameter and works unchanged on 8- and 16-bit sonars, at any gain:
+//
+//   1. The rows are split into range bands of `band_rows` rows. In each band the noise is described
+//      by a location m (the 50th percentile of its pixels) and a robust scale
+//          s = (P90 − P50) / 1.2816
+//      (the normal-equivalent σ of the upper half; P50/P90 stay on the noise as long as returns fill
+//      less than ~10 % of the band). The upper half is used because sonar noise is one-sided and often
+//      zero-inflated (DIDSON background: 63 % zeros, P50 = 0), where the MAD or the IQR collapse to 0.
+//   2. The band's threshold is T = m + k·s, k = threshold_sigmas. For Rayleigh noise (the speckle of
+//      an incoherent sum) k = 4.12 gives a per-pixel false-alarm probability Pfa = 1e-4, k = 3.36 gives
+//      1e-3, k = 5.15 gives 1e-6 (closed form: P(X > x) = exp(−x²/2σ²)). On the real DIDSON background
+//      frames, k = 3.5 is their 99.9th percentile (docs/detection.md).
+//   3. Bands in which returns dominate (a seabed filling every beam at some ranges) give a threshold
+//      that is far too high. Noise levels change slowly with range (receiver gain curves), echoes do
+//      not, so the threshold profile is replaced by its lower envelope of bounded log-slope:
+//          T'_b = min over b' of T_b' · g^|b − b'|,  g = max_band_ratio
+//      A band's threshold can then exceed that of a band d bands away by at most g^d.
+//   4. A pixel is a candidate iff its intensity is > T of its band (interpolated between band
+//      centres) and > 0: an all-zero band yields no returns.
+//   5. Echoes of surfaces are extended (several range bins and beams, after pooling too); noise
+//      spikes are independent from pixel to pixel. A candidate is a return only if at least
+//      `min_neighbours` of its 8 neighbours are candidates too (binary integration; 0 switches it
+//      off). For noise with per-pixel probability p this cuts false alarms to ≈ 8p² (p = 1e-3:
+//      8e-6), while a pixel of an extended echo detected with probability q keeps ≈ q·(1 − (1−q)^8).
+// The raw flooring of source A (ch. 4.1: intensity ≥ floor_threshold, raw units) stays available.
+//
+// The output keeps the intensity of every detected pixel and 0 elsewhere, so "non-zero = return"
+// holds downstream (and intensity-weighted models still see the intensity).
+#include <string>
+#include <vector>
+
+#include "sonarmap/image/polar_image.h"
+
+namespace sonarmap {
+
+enum class DetectorKind {
+  kNoiseFloor,  // thresholds from the frame's noise statistics (default)
+  kFloor,       // fixed raw-unit threshold [A 4.1]
+};
+
+std::string toString(DetectorKind kind);                   // "noise_floor" | "floor"
+DetectorKind detectorKindFromString(const std::string& s);  // throws std::invalid_argument
+
+struct DetectionConfig {
+  // Default: source A's raw floor, for now. The noise-floor detector fixes 16-bit and high-gain
+  // sonars (bridge, real Oculus) but costs the lakebed F1 target of the earlier issue (0.81 → ~0.73
+  // at 89 frames; every variant measured in docs/detection.md), so it is not the default yet.
+  DetectorKind detector = DetectorKind::kFloor;
+  // kFloor: intensities below it are not returns; raw units (bit-depth dependent): 30 suits the 8-bit
+  // simulated lakebed (Rayleigh noise of mean 7.7 exceeds it in ~6e-6 of the pixels); a 16-bit sonar
+  // needs its own (e.g. 30·257 = 7710) or `detector: noise_floor`.
+  double floor_threshold = 30.0;
+  // kNoiseFloor: threshold in robust noise sigmas above the noise location (see the header comment;
+  // 4.12 ⇔ Pfa 1e-4 for Rayleigh noise). Chosen across the built-in scenarios and real data
+  // (docs/detection.md).
+  double threshold_sigmas = 4.0;
+  // Rows per range band of the noise statistics (of the image the detector sees, i.e. after
+  // pooling). 16 pooled rows × ~100–500 beams give thousands of samples per band, enough for a
+  // stable 90th percentile, while gain curves barely change over them.
+  int band_rows = 16;
+  // g of the lower envelope: largest ratio between the thresholds of adjacent bands. 1.1 allows
+  // the noise to vary by 1.1^16 ≈ 4.6× over 16 bands (the DIDSON background's 99.9th percentile
+  // halves over its range) while a seabed that fills the far half of the image is thresholded at
+  // most 1.1^d above the last noise band d bands before it, not at its own level.
+  double max_band_ratio = 1.1;
+  // Candidates among the 8 neighbours a return needs (step 5); 0 = no spatial test.
+  int min_neighbours = 1;
+
+  void validate() const;  // throws std::invalid_argument naming the field ("detection.…")
+};
+
+// Per-band noise statistics and the final per-row thresholds of one image.
+struct NoiseProfile {
+  std::vector<double> band_location, band_scale, band_threshold;  // per band, before the envelope
+  std::vector<double> row_threshold;                               // per row, after the envelope
+};
+
+NoiseProfile estimateNoiseProfile(const PolarImage& image, const DetectionConfig& config);
+
+// Detected returns of `image` (see the header comment): intensity where detected, 0 elsewhere.
+PolarImage detectReturns(const PolarImage& image, const DetectionConfig& config);
+
+// A k × k pooled mask back at the full resolution (rows × cols): every full-resolution pixel takes
+// the value of the pooled pixel that covers it (ragged last blocks included).
+PolarImage upsampleMask(const PolarImage& pooled, int factor, int rows, int cols);
+
+}  // namespace sonarmap
