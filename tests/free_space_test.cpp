@@ -135,6 +135,7 @@ TEST(SafeFreeSpace, SilentBeamsCarveUpToTheMedianLastReturn) {
   EXPECT_DOUBLE_EQ(model::silentBeamFreeRange(sonar, PolarImage(50, 5), model::SilentBeams::kMedianLastReturn), 1.0);
   // In the tensor: a silent beam is free (−4) well in front of row 30 and untouched well behind it.
   model::SensorModelConfig mc;
+  mc.silent_beams = model::SilentBeams::kMedianLastReturn;  // the option (the default is max_range)
   mc.sigma_azimuth = 1e-3;  // returns do not leak into the silent beams
   const auto t = model::buildProbabilityTensor(sonar, im, mc);
   EXPECT_NEAR(t.at(0, 20, 2), -4.0, 1e-6);
