@@ -18,7 +18,8 @@ void ModelOptions::addTo(CLI::App& app) {
                  "Log-odds subtracted in front of each beam's first return (ours; 0 = source A's model)")
       ->default_val(model.first_return_free_log_odds);
   app.add_flag("--intensity-weighted", model.intensity_weighted, "Scale λ by intensity / full scale per return");
-  app.add_option("--detector", detector, "Return detection: noise_floor (default: thresholds from the frame's noise) or floor")
+  app.add_option("--detector", detector, "Return detection: noise_floor (thresholds from the frame's noise) or floor (raw units)")
+      ->default_val(detector)
       ->check(CLI::IsMember({"noise_floor", "floor"}));
   app.add_option("--threshold-sigmas", preprocess.detection.threshold_sigmas, "noise_floor: threshold in noise sigmas")
       ->default_val(preprocess.detection.threshold_sigmas);

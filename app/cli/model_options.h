@@ -13,7 +13,7 @@ struct ModelOptions {
   std::string mode = "no_carving";
   std::string combination = "log_odds_sum";
   std::string pooling = "percentile";
-  std::string detector = "noise_floor";
+  std::string detector = toString(preprocess.detection.detector);  // the library's default
   double sigma_azimuth_deg = 0.0;
   double sigma_elevation_deg = 0.0;
 

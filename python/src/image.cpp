@@ -1,4 +1,4 @@
-// sonarmap.image: preprocessing of polar images (flooring, k × k pooling: source A ch. 4), and the
+// sonarmap.image: preprocessing of polar images (k × k pooling, return detection: source A ch. 4, docs/detection.md), and the
 // Cartesian fan ↔ polar resampling. After preprocessing every non-zero pixel is one return.
 #include "bindings.h"
 #include "sonarmap/image/fan_resample.h"
@@ -12,16 +12,33 @@ void bindImage(py::module_& m) {
       .value("MAX", PoolingMode::kMax)
       .value("PERCENTILE", PoolingMode::kPercentile);
 
-  py::class_<PreprocessConfig>(m, "PreprocessConfig", R"doc(Image preprocessing of source A (ch. 4): flooring, then
-k × k pooling. Ragged edges pool over the pixels that exist (the output has ceil(rows/k) × ceil(cols/k)
-pixels; SonarDescription.downsampled(k) describes it).)doc")
+  py::enum_<DetectorKind>(m, "DetectorKind", "What counts as a return: NOISE_FLOOR (thresholds from the frame's noise) or FLOOR (raw units).")
+      .value("NOISE_FLOOR", DetectorKind::kNoiseFloor)
+      .value("FLOOR", DetectorKind::kFloor);
+
+  py::class_<DetectionConfig>(m, "DetectionConfig", R"doc(Return detection (docs/detection.md): per range band, the
+threshold is P50 + k·(P90 − P50)/1.2816 of the image the detector sees, under a lower envelope of
+bounded log-slope; or source A's raw floor.)doc")
       .def(py::init<>(), "The documented defaults (`sonarmap config --defaults`).")
-      .def_readwrite("floor_threshold", &PreprocessConfig::floor_threshold,
-                     "Intensities below it become 0; 0 keeps everything. Raw units: 30 suits 8-bit images; "
-                     "16-bit sonars need their own value (e.g. 30·257).")
-      .def_readwrite("downsample", &PreprocessConfig::downsample, "Pooling factor k; 1 = no pooling (default 2).")
-      .def_readwrite("pooling", &PreprocessConfig::pooling, "Pooling mode (default PERCENTILE).")
-      .def_readwrite("percentile", &PreprocessConfig::percentile, "For percentile pooling, in [0, 100] (default 80, source A).")
+      .def_readwrite("detector", &DetectionConfig::detector, "DetectorKind")
+      .def_readwrite("floor_threshold", &DetectionConfig::floor_threshold, "FLOOR: raw-unit threshold (bit-depth dependent)")
+      .def_readwrite("threshold_sigmas", &DetectionConfig::threshold_sigmas, "NOISE_FLOOR: k, robust noise sigmas above the location")
+      .def_readwrite("band_rows", &DetectionConfig::band_rows, "NOISE_FLOOR: rows per range band")
+      .def_readwrite("max_band_ratio", &DetectionConfig::max_band_ratio, "NOISE_FLOOR: largest threshold ratio of adjacent bands")
+      .def_readwrite("min_neighbours", &DetectionConfig::min_neighbours, "candidates among the 8 neighbours a return needs (0 = off)")
+      .def("validate", &DetectionConfig::validate, "Raises ValueError naming the field.");
+
+  py::class_<PreprocessConfig>(m, "PreprocessConfig", R"doc(Image preprocessing: k × k pooling of the intensities
+[A 4.2] and return detection (DetectionConfig), in the order detect_before_pooling says. Ragged edges
+pool over the pixels that exist (the output has ceil(rows/k) × ceil(cols/k) pixels;
+SonarDescription.downsampled(k) describes it).)doc")
+      .def(py::init<>(), "The documented defaults (`sonarmap config --defaults`).")
+      .def_readwrite("detection", &PreprocessConfig::detection, "DetectionConfig")
+      .def_readwrite("detect_before_pooling", &PreprocessConfig::detect_before_pooling,
+                     "True: detect at full resolution, then pool the mask; False: pool the intensities, then detect")
+      .def_readwrite("downsample", &PreprocessConfig::downsample, "Pooling factor k; 1 = no pooling.")
+      .def_readwrite("pooling", &PreprocessConfig::pooling, "Pooling mode.")
+      .def_readwrite("percentile", &PreprocessConfig::percentile, "For percentile pooling, in [0, 100] (source A: 80).")
       .def("validate", &PreprocessConfig::validate, "Raises ValueError naming the field.");
 
   m.def("floor_image",
@@ -40,7 +57,7 @@ pixels; SonarDescription.downsampled(k) describes it).)doc")
           return arrayFromImage(preprocessImage(imageFromArray(image), config));
         },
         py::arg("image"), py::arg("config") = PreprocessConfig(),
-        "Flooring then pooling of a raw polar image (uint8/uint16/float array, rows = range bins, columns = "
+        "Pooling and return detection of a raw polar image (uint8/uint16/float array, rows = range bins, columns = "
         "beams). Returns the float32 image whose non-zero pixels are the returns the sensor model uses.");
   m.def("detect_returns",
         [](const py::array& image, const PreprocessConfig& config) {

@@ -48,6 +48,8 @@ beam's last return, so occluded space stays unknown).)doc")
       .def_readwrite("preprocess", &TensorIntegratorConfig::preprocess, "PreprocessConfig, applied to the raw image first")
       .def_readwrite("free_space", &TensorIntegratorConfig::free_space, "FreeSpaceMode (default UP_TO_LAST_RETURN)")
       .def_readwrite("free_space_log_odds", &TensorIntegratorConfig::free_space_log_odds, "ΔP per frame [A 6.4] (default 0.3)")
+      .def_readwrite("max_free_log_odds_per_frame", &TensorIntegratorConfig::max_free_log_odds_per_frame,
+                     "largest loss of an occupied voxel in one frame (0 = no limit)")
       .def_readwrite("elevation_attribution", &TensorIntegratorConfig::elevation_attribution, "ElevationAttributionConfig")
       .def("validate", &TensorIntegratorConfig::validate, "Raises ValueError naming the field.");
 

@@ -40,6 +40,11 @@ void bindModel(py::module_& m) {
       .value("SERIALIZED_PER_PIXEL", model::TensorScheme::kSerializedPerPixel)
       .value("DIRECT", model::TensorScheme::kDirect);
 
+  py::enum_<model::SilentBeams>(m, "SilentBeams", "How far a beam with no return is free space: NONE, MEDIAN_LAST_RETURN or MAX_RANGE.")
+      .value("NONE", model::SilentBeams::kNone)
+      .value("MEDIAN_LAST_RETURN", model::SilentBeams::kMedianLastReturn)
+      .value("MAX_RANGE", model::SilentBeams::kMaxRange);
+
   py::class_<SensorModelConfig>(m, "SensorModelConfig", R"doc(The inverse sensor model of source A (ch. 5) with
 quadratic B-spline uncertainty in range, azimuth and elevation (SPEC §4):
   no carving: P = ½(1 + λ f g h);  carving: P = ½ + λ fc g h.
@@ -57,6 +62,7 @@ Every σ ≤ 0 is derived from the sonar (resolve_sigmas).)doc")
       .def_readwrite("intensity_reference", &SensorModelConfig::intensity_reference, "I_ref; ≤ 0: full scale of the bit depth")
       .def_readwrite("first_return_free_log_odds", &SensorModelConfig::first_return_free_log_odds,
                      "log-odds of free space in front of each beam's first return (default 4; 0 = source A's model)")
+      .def_readwrite("silent_beams", &SensorModelConfig::silent_beams, "SilentBeams: how far a beam without a return is free")
       .def("validate", &SensorModelConfig::validate, "Raises ValueError naming the field.");
 
   py::class_<model::ModelSigmas>(m, "ModelSigmas", "The model's uncertainties: range (m), azimuth and elevation (rad).")

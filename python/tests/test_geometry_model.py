@@ -96,6 +96,7 @@ def test_preprocessing_against_numpy():
     ref = np.array([[np.percentile(img[3 * r:3 * r + 3, 3 * c:3 * c + 3], 80) for c in range(3)] for r in range(3)])
     np.testing.assert_allclose(pooled, ref.astype(np.float32), rtol=1e-6)
     cfg = sonarmap.PreprocessConfig()
-    cfg.floor_threshold, cfg.downsample = 100, 1
+    cfg.detection.detector, cfg.detection.floor_threshold, cfg.detection.min_neighbours = sonarmap.DetectorKind.FLOOR, 100, 0
+    cfg.downsample = 1
     np.testing.assert_array_equal(sonarmap.detect_returns(img, cfg), img >= 100)
     np.testing.assert_allclose(sonarmap.logistic(sonarmap.logit([0.2, 0.7])), [0.2, 0.7])
