@@ -158,6 +158,7 @@ nlohmann::json evalDidson(const EvalCommand& c, std::ostream& md) {
      << "|---|---|---|---|---|---|\n";
   for (double k : sigmaSweep(c.detector_sigmas)) {
     PreprocessConfig pre;
+    pre.detection.detector = DetectorKind::kNoiseFloor;  // these rows are the noise-floor detector, whatever the default
     pre.detection.threshold_sigmas = k;
     eval::FirstReturnScore total;
     for (const auto& f : frames) total += eval::scoreFirstReturns(detectorMask(f.image, pre), 1e-9, f.first_return, c.tolerance);
@@ -283,6 +284,7 @@ nlohmann::json evalAris(const EvalCommand& c, std::ostream& md) {
      << "|---|---|---|---|---|\n";
   for (double k : sigmaSweep(c.detector_sigmas)) {
     PreprocessConfig pre;
+    pre.detection.detector = DetectorKind::kNoiseFloor;  // these rows are the noise-floor detector, whatever the default
     pre.detection.threshold_sigmas = k;
     long ok = 0, wk = 0, br = 0, bfr = 0;
     for (size_t n = 0; n < im.size(); ++n) {
