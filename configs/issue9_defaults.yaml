@@ -1,8 +1,8 @@
 # The defaults proposed by issue 9 (docs/detection.md §7), as overrides of today's library defaults:
 #   sonarmap map DATASET -o OUT -c configs/issue9_defaults.yaml
 # Chosen on the lakebed (30 frames) and the bridge (20 frames, 0.5 m); validated without change on
-# the harbour, the real Oculus pings and the DIDSON frames. No parameter is in raw units, so the
-# same file works on 8- and 16-bit sonars.
+# the harbour and the real Oculus pings. No parameter is in raw units, so the same file works on 8-
+# and 16-bit sonars. None of issue 9's targets is met with it (docs/detection.md §7.3).
 preprocess:
   detector: noise_floor          # thresholds from each frame's own noise (no raw units)
   threshold_sigmas: 3            # robust noise sigmas above the band's median, on the pooled image
