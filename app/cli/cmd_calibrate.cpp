@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "command.h"
+#include "progress.h"
 #include "sonarmap/io/learned_model_file.h"
 #include "sonarmap/io/png_image.h"
 #include "sonarmap/model/learned_model.h"
@@ -43,8 +44,17 @@ int run(const CalibrateCommand& c) {
   config.validate();
 
   model::HistogramAccumulator noise(grid, binning), objects(grid, binning);
-  io::addImageFiles(noise, noise_files, first.bit_depth);
-  io::addImageFiles(objects, object_files, first.bit_depth);
+  {
+    // One file at a time, so the bar can follow the histograms' reading (the long part).
+    ProgressBar bar("calibrate", "images", effectiveVerbosity(false));
+    const std::size_t total = noise_files.size() + object_files.size();
+    std::size_t done = 0;
+    for (const auto* files : {&noise_files, &object_files})
+      for (const std::string& f : *files) {
+        io::addImageFiles(files == &noise_files ? noise : objects, {f}, first.bit_depth);
+        bar.update(++done, total);
+      }
+  }
   model::NoiseModel noise_model = model::buildNoiseModel(noise);
   model::DetectionModel detection = model::buildDetectionModel(objects, noise_model, config);
   const int cells_with_evidence = detection.cells_with_evidence;

@@ -14,6 +14,7 @@
 
 #include "bag_input.h"
 #include "command.h"
+#include "progress.h"
 #include "esdf_options.h"
 #include "sonarmap/io/esdf_file.h"
 #include "sonarmap/io/atomic_file.h"
@@ -100,15 +101,6 @@ struct BagDataset {
   BagDataset& operator=(const BagDataset&) = delete;
 };
 
-void drawProgress(size_t done, size_t total) {
-  constexpr int kWidth = 40;
-  const int filled = total ? static_cast<int>(kWidth * done / total) : kWidth;
-  std::fprintf(stderr, "\r[%s%s] %zu/%zu frames", std::string(static_cast<size_t>(filled), '#').c_str(),
-               std::string(static_cast<size_t>(kWidth - filled), ' ').c_str(), done, total);
-  if (done == total) std::fprintf(stderr, "\n");
-  std::fflush(stderr);
-}
-
 int run(const MapCommand& c) {
   if (c.format != "vdb") throw std::invalid_argument("--format " + c.format + ": the map file format is vdb (use `sonarmap export` for others)");
   io::checkOutputDirectory(c.output);  // before the mapping, not after it
@@ -116,14 +108,23 @@ int run(const MapCommand& c) {
   std::unique_ptr<BagDataset> bag;
   if (isBagPath(c.dataset)) bag = std::make_unique<BagDataset>(c);
   const io::Dataset dataset = io::readDataset(bag ? bag->dir.string() : c.dataset);
-  const bool bar = !c.quiet && ::isatty(STDERR_FILENO);
+  const Verbosity verbosity = effectiveVerbosity(c.quiet);
   IncrementalEsdf esdf;
   io::MappingRunOptions options;
   if (c.esdf) {
     esdf.config = c.esdf_options.resolved();
     esdf.incremental = config.fusion == integrate::FusionMode::kSharedMap;
-    options.on_frame = [&esdf](const map::OccupancyMap& m, const io::FrameRecord& f, const Pose& pose) { esdf.onFrame(m, f, pose); };
   }
+  std::size_t frame_number = 0;
+  options.on_frame = [&](const map::OccupancyMap& m, const io::FrameRecord& f, const Pose& pose) {
+    if (c.esdf) esdf.onFrame(m, f, pose);
+    if (verbosity == Verbosity::kVerbose)
+      std::fprintf(stderr, "frame %zu %s t=%.3f s: %llu returns, %llu voxels; read %.1f ms, tensor %.1f ms, update %.1f ms\n", ++frame_number,
+                   f.sensor.c_str(), f.time, static_cast<unsigned long long>(f.stats.returns),
+                   static_cast<unsigned long long>(f.stats.voxels_updated), 1e3 * f.read_s, 1e3 * f.stats.tensor_s, 1e3 * f.stats.update_s);
+  };
+  // Per-frame lines replace the bar with --verbose (the two would overwrite each other).
+  ProgressBar bar("map", "frames", verbosity == Verbosity::kVerbose ? Verbosity::kQuiet : verbosity);
   map::OccupancyMap initial;
   if (!c.continue_map.empty()) {
     initial = io::loadMap(c.continue_map);
@@ -138,9 +139,9 @@ int run(const MapCommand& c) {
   }
   const InterruptScope interrupt_scope;
   options.stop_requested = [] { return g_interrupted.load(); };
-  const io::MappingResult result =
-      io::runMapping(dataset, config, bar ? io::ProgressCallback(drawProgress) : io::ProgressCallback(), options);
-  if (bar && result.interrupted) std::fprintf(stderr, "\n");
+  const io::MappingResult result = io::runMapping(
+      dataset, config, bar.drawing() ? io::ProgressCallback([&bar](size_t done, size_t total) { bar.update(done, total); }) : io::ProgressCallback(),
+      options);
   if (c.esdf) {
     if (!esdf.field) {  // per-sensor layers (or no frames): batch on the fused map
       esdf.field.emplace(result.map, esdf.config);
@@ -188,7 +189,7 @@ const bool registered = registerCommand(
       sub.add_option("--checkpoint-every", c->checkpoint_every,
                      "Save OUT/map.vdb (atomically) every N integrated frames; 0 = only at the end")
           ->check(CLI::NonNegativeNumber);
-      sub.add_flag("-q,--quiet", c->quiet, "No progress bar");
+      sub.add_flag("-q,--quiet", c->quiet, "No progress bar (drawn on a terminal only); `sonarmap -v map` prints one line per frame instead");
       sub.add_flag("--voxels-csv", c->voxels_csv,
                    "Also write voxels.csv: every observed voxel as text (~36 B each, GBs for fine maps). Without it, a "
                    "voxels.csv left by an earlier run is removed");

@@ -1,13 +1,12 @@
 // sonarmap simulate: a simulated dataset (SPEC §8) with ground truth, from a built-in scenario
 // (bridge, harbour, lakebed) or a scenario YAML file (docs/simulator.md).
-#include <unistd.h>
-
 #include <chrono>
 #include <iostream>
 #include <memory>
 #include <optional>
 
 #include "command.h"
+#include "progress.h"
 #include "sonarmap/sim/scenario.h"
 
 namespace sonarmap::cli {
@@ -33,13 +32,10 @@ int run(SimulateCommand& c) {
   sim::SimulationOptions options;
   options.frames = c.frames;
   if (c.seed) options.seed = static_cast<std::uint64_t>(*c.seed);
-  const bool progress = !c.quiet && ::isatty(STDERR_FILENO);  // a progress line on a terminal, quiet in a pipe
-  if (progress)
-    options.progress = [](int done, int total) {
-      if (done == total || done % 20 == 0) std::cerr << "\rsimulate: " << done << "/" << total << " images" << std::flush;
-    };
+  ProgressBar bar("simulate", "images", effectiveVerbosity(c.quiet));
+  if (bar.drawing())
+    options.progress = [&bar](int done, int total) { bar.update(static_cast<std::size_t>(done), static_cast<std::size_t>(total)); };
   const sim::SimulationSummary s = sim::simulateDataset(scenario, c.output, options);
-  if (progress) std::cerr << "\n";
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << "simulated '" << scenario.name << "': " << s.frames << " frames, " << s.images << " images, path "
             << s.path_length << " m over " << s.duration << " s, max navigation drift " << s.max_drift << " m, in "

@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "command.h"
+#include "progress.h"
 
 namespace sonarmap::cli {
 
@@ -28,10 +29,16 @@ int main(int argc, char** argv) {
   using namespace sonarmap::cli;
   CLI::App app{"sonarmap: probabilistic 3-D occupancy maps from forward-looking imaging sonar"};
   app.require_subcommand(1);
-  app.footer("Exit status: 0 success; 1 error (bad input, a file that cannot be read or written: the message on stderr\n"
-             "names the file, line or field, and no output is left half-written); 2 usage error (unknown option,\n"
-             "missing argument). See docs/bad_input.md.");
   app.set_version_flag("--version", "sonarmap 0.1.0");
+  bool quiet = false, verbose = false;
+  app.add_flag("-q,--quiet", quiet, "No progress bars or per-item lines, for every command (before the command: sonarmap -q map ...)");
+  app.add_flag("-v,--verbose", verbose, "Per-item lines (e.g. one per mapped frame) on stderr, for the commands that have them");
+  app.footer(
+      "Exit codes: 0 success; 1 an error (bad input, a file that cannot be read or written: the message names\n"
+      "the file, line or field, and no output is left half-written); 2 a usage error (unknown option, missing\n"
+      "argument); 3 `plan`: no path; 130 interrupted (Ctrl-C; `map` saves what it has). See docs/bad_input.md.\n"
+      "Progress bars are drawn on a terminal only (stderr), never in a pipe or a log.\n"
+      "`sonarmap COMMAND --help` describes each command; docs/tutorial.md starts from a fresh machine.");
   auto& registry = commandRegistry();
   std::sort(registry.begin(), registry.end(), [](const auto& a, const auto& b) { return a.name < b.name; });
   std::vector<std::pair<CLI::App*, std::function<int()>>> actions;
@@ -45,6 +52,11 @@ int main(int argc, char** argv) {
     // --help and --version exit 0; every other parse error is a usage error (CLI11's own codes vary).
     return app.exit(e) == 0 ? 0 : kExitUsage;
   }
+  if (quiet && verbose) {
+    std::cerr << "sonarmap: error: --quiet and --verbose exclude each other\n";
+    return kExitUsage;
+  }
+  setGlobalVerbosity(quiet ? Verbosity::kQuiet : verbose ? Verbosity::kVerbose : Verbosity::kNormal);
   try {
     for (auto& [sub, action] : actions)
       if (sub->parsed()) return action();
