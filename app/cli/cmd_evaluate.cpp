@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "command.h"
+#include "progress.h"
 #include "sonarmap/eval/metrics.h"
 #include "sonarmap/eval/report.h"
 #include "sonarmap/io/atomic_file.h"
@@ -33,6 +34,7 @@ struct EvaluateCommand {
   double threshold = 0.0;  // 0 = the map's own
   eval::MetricsConfig config;
   bool no_line_of_sight = false;
+  bool quiet = false;
 };
 
 // "x0,y0,z0,x1,y1,z1" → a box; `what` names the option in errors.
@@ -178,19 +180,26 @@ class WithReferences final : public eval::GroundTruthGeometry {
   std::vector<eval::GroundTruthObject> objects_;
 };
 
-// The observed voxels of a map file, read slab by slab on every pass.
+// The observed voxels of a map file, read slab by slab on every pass, with a progress bar per pass
+// (the metrics make several passes; reading and classifying the voxels is the long part).
 class MapFileVoxels final : public eval::VoxelSource {
  public:
-  explicit MapFileVoxels(const io::MapFileStream& file) : file_(file) {}
+  MapFileVoxels(const io::MapFileStream& file, Verbosity verbosity) : file_(file), verbosity_(verbosity) {}
   const map::OccupancyMapConfig& config() const override { return file_.config(); }
   void forEachObserved(const eval::VoxelVisitor& visit) const override {
+    ProgressBar bar("evaluate, pass " + std::to_string(++passes_), "voxels", verbosity_);
+    const std::size_t total = file_.storedVoxels();
+    std::size_t done = 0;
     file_.forEachStoredVoxel([&](const map::Index3& i, const map::OccupancyVoxel& v) {
+      if ((++done & 0xFFFFu) == 0 || done == total) bar.update(done, total);
       if (v.observations > 0) visit(i, v);
     });
   }
 
  private:
   const io::MapFileStream& file_;
+  Verbosity verbosity_;
+  mutable int passes_ = 0;
 };
 
 std::vector<eval::GroundTruthObject> applyObjectsCsv(std::vector<eval::GroundTruthObject> objects, const std::string& path) {
@@ -232,7 +241,7 @@ int run(EvaluateCommand& c) {
   const WithReferences truth(scene, applyObjectsCsv(scene.objects(), gt_dir + "/objects.csv"));
   // Streamed slab by slab, never loaded whole: bounded memory on maps of hundreds of millions of voxels.
   const io::MapFileStream map_file(map_path);
-  const MapFileVoxels map(map_file);
+  const MapFileVoxels map(map_file, effectiveVerbosity(c.quiet));
 
   std::string frame_source;
   double clock_offset = 0.0;  // s, sonar time + offset = navigation time, as `sonarmap map` used it
@@ -276,6 +285,7 @@ const bool registered = registerCommand(
       sub.add_option("--open-water", c->open_water_text, "Known free-water box NAME:x0,y0,z0,x1,y1,z1 (repeatable)")
           ->allow_extra_args(false);
       sub.add_option("--region", c->region_text, "Evaluate only inside the box x0,y0,z0,x1,y1,z1");
+      sub.add_flag("-q,--quiet", c->quiet, "No progress bars (drawn on a terminal only)");
       sub.add_flag("--no-line-of-sight", c->no_line_of_sight,
                    "Recall over every surface in some field of view, occluded or not (the pre-issue-9 definition)");
       return [c] { return run(*c); };

@@ -33,6 +33,14 @@ else
   echo "note: script(1) not found; the terminal half is not checked"
 fi
 
+# evaluate: a bar per pass on a terminal, silent in a pipe.
+"$SONARMAP" evaluate "$WORK/m1" --ground-truth "$WORK/ds" >/dev/null 2>"$WORK/eval_err.txt"
+[ ! -s "$WORK/eval_err.txt" ] || fail "evaluate drew on stderr in a pipe: $(head -c 300 "$WORK/eval_err.txt")"
+if command -v script >/dev/null; then
+  script -qec "'$SONARMAP' evaluate '$WORK/m1' --ground-truth '$WORK/ds'" /dev/null >"$WORK/tty_eval.txt"
+  grep -aq "evaluate, pass 1 \[#*\] [0-9]*/[0-9]* voxels" "$WORK/tty_eval.txt" || { cat -A "$WORK/tty_eval.txt" | head -5 >&2; fail "no evaluate bar"; }
+fi
+
 # -v: one line per frame, with its stage times.
 "$SONARMAP" -v map "$WORK/ds" -o "$WORK/m4" >/dev/null 2>"$WORK/verbose.txt"
 [ "$(grep -c '^frame [0-9]* oculus t=.* returns, .* voxels; read .* ms, tensor .* ms, update .* ms$' "$WORK/verbose.txt")" = 3 ] \
