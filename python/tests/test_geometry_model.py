@@ -1,6 +1,7 @@
 """Geometry against closed forms; the sensor model's tensor against `sonarmap tensor`; preprocessing."""
 import json
 import math
+import os
 
 import numpy as np
 import pytest
@@ -100,3 +101,19 @@ def test_preprocessing_against_numpy():
     cfg.downsample = 1
     np.testing.assert_array_equal(sonarmap.detect_returns(img, cfg), img >= 100)
     np.testing.assert_allclose(sonarmap.logistic(sonarmap.logit([0.2, 0.7])), [0.2, 0.7])
+
+
+def test_noise_floor_detection_equals_the_cli_detect_mask(lakebed, tmp_path):
+    """detect_returns with the noise-floor detector gives `sonarmap detect`'s mask pixel for pixel."""
+    dataset = sonarmap.read_dataset(lakebed)
+    image_path = dataset.image_path(dataset.frames[0])
+    cfg_path = tmp_path / "noise_floor.yaml"
+    cfg_path.write_text("preprocess:\n  detector: noise_floor\n  downsample: 1\n")
+    mask_path = tmp_path / "mask.png"
+    run_cli("detect", image_path, "--sonar", os.path.join(lakebed, "dataset.yaml"), "-c", cfg_path, "-o", mask_path)
+    cfg = sonarmap.load_mapping_config(str(cfg_path)).integrator.preprocess
+    assert cfg.detection.detector == sonarmap.DetectorKind.NOISE_FLOOR
+    ours = sonarmap.detect_returns(sonarmap.read_png(image_path), cfg)
+    cli = sonarmap.read_png(str(mask_path)) > 0
+    assert 0 < cli.sum() < cli.size  # a mask with returns and background, not a trivial one
+    np.testing.assert_array_equal(ours > 0, cli)
