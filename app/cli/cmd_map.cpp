@@ -112,7 +112,7 @@ int run(const MapCommand& c) {
   IncrementalEsdf esdf;
   io::MappingRunOptions options;
   if (c.esdf) {
-    esdf.config = c.esdf_options.resolved();
+    esdf.config = c.esdf_options.resolved(config.esdf);  // the config file's esdf section, then the flags
     esdf.incremental = config.fusion == integrate::FusionMode::kSharedMap;
   }
   std::size_t frame_number = 0;

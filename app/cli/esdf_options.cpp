@@ -8,13 +8,13 @@
 namespace sonarmap::cli {
 
 void EsdfOptions::add(CLI::App& sub, bool with_track) {
-  sub.add_option("--max-distance", config.max_distance, "esdf.max_distance_m: distances are computed up to this (m)")->capture_default_str();
+  max_distance_option = sub.add_option("--max-distance", config.max_distance, "esdf.max_distance_m: distances are computed up to this (m)")->capture_default_str();
   sub.add_flag("--unknown-free", unknown_free,
                "esdf.unknown_is_occupied = false: unknown space counts as free (default: as an obstacle)");
-  sub.add_option("--track-radius", config.track_radius, "esdf.track_radius_m: voxels this close to the vehicle track are free (m)")
+  track_radius_option = sub.add_option("--track-radius", config.track_radius, "esdf.track_radius_m: voxels this close to the vehicle track are free (m)")
       ->capture_default_str();
   if (!with_track) {
-    sub.add_option("--local-radius", config.local_radius,
+    local_radius_option = sub.add_option("--local-radius", config.local_radius,
                    "esdf.local_radius_m: > 0 updates the ESDF only within this distance of the vehicle (m); the rest before writing")
         ->capture_default_str();
     return;
@@ -23,8 +23,12 @@ void EsdfOptions::add(CLI::App& sub, bool with_track) {
   sub.add_flag("--no-track", no_track, "Use no vehicle track");
 }
 
-esdf::EsdfConfig EsdfOptions::resolved() const {
-  esdf::EsdfConfig c = config;
+esdf::EsdfConfig EsdfOptions::resolved(const esdf::EsdfConfig& base) const {
+  esdf::EsdfConfig c = base;
+  const auto given = [](const CLI::Option* o) { return o && o->count() > 0; };
+  if (given(max_distance_option)) c.max_distance = config.max_distance;
+  if (given(track_radius_option)) c.track_radius = config.track_radius;
+  if (given(local_radius_option)) c.local_radius = config.local_radius;
   if (unknown_free) c.unknown_is_occupied = false;
   c.validate();
   return c;

@@ -14,9 +14,13 @@ struct EsdfOptions {
   bool unknown_free = false;
   std::string track;  // a track.csv; empty: MAP's folder's track.csv if there is one
   bool no_track = false;
+  CLI::Option* max_distance_option = nullptr;  // to tell a given flag from its default
+  CLI::Option* track_radius_option = nullptr;
+  CLI::Option* local_radius_option = nullptr;
 
   void add(CLI::App& sub, bool with_track);
-  esdf::EsdfConfig resolved() const;  // config with the flags applied, validated
+  // `base` (e.g. the config file's esdf section) with the flags that were given applied, validated.
+  esdf::EsdfConfig resolved(const esdf::EsdfConfig& base = {}) const;
   // The track for MAP: --track, else track.csv beside MAP (if present), none with --no-track.
   std::vector<Vec3> loadTrack(const std::string& map_path) const;
 };

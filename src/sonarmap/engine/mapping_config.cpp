@@ -41,6 +41,7 @@ void MappingConfig::validate() const {
     throw std::invalid_argument("map.block_size: must be a power of two in [1, 256], got " + std::to_string(map.block_size));
   navigation.validate();
   mapper.validate();
+  esdf.validate();
   for (const auto& [id, c] : sensors) {
     try {
       c.validate();

@@ -1,6 +1,6 @@
 #pragma once
 // The configuration of a mapping run, as plain structs (no parser types): preprocessing, sensor model,
-// integrator, map, navigation, fusion, the streaming mapper, and optional per-sensor overrides. The
+// integrator, map, navigation, fusion, the streaming mapper, the ESDF, and optional per-sensor overrides. The
 // YAML and JSON forms live in sonarmap/io/config.h; `sonarmap config --defaults` documents every field.
 //
 // Angles are radians in the structs (degrees in the YAML).
@@ -8,6 +8,7 @@
 #include <map>
 #include <string>
 
+#include "sonarmap/esdf/esdf_map.h"
 #include "sonarmap/integrate/multi_sensor.h"
 #include "sonarmap/integrate/tensor_integrator.h"
 #include "sonarmap/map/occupancy_map.h"
@@ -62,6 +63,8 @@ struct MappingConfig {
   NavigationConfig navigation;
   integrate::FusionMode fusion = integrate::FusionMode::kSharedMap;
   MapperConfig mapper;
+  // The ESDF of `sonarmap map --esdf` (its flags override these); documented in esdf/esdf_map.h.
+  esdf::EsdfConfig esdf;
   // Per-sensor integrator configs (complete: the global one with the sensor's overrides applied).
   std::map<std::string, integrate::TensorIntegratorConfig> sensors;
 

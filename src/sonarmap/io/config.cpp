@@ -110,6 +110,15 @@ std::vector<Field> mapperFields(const engine::MapperConfig& m) {
   };
 }
 
+std::vector<Field> esdfFields(const esdf::EsdfConfig& e) {
+  return {
+      {"max_distance_m", e.max_distance, "m, distances are computed up to this (beyond: +/- this); bounds every wave"},
+      {"unknown_is_occupied", e.unknown_is_occupied, "unknown (never observed) space counts as an obstacle: no plan through water nobody saw"},
+      {"track_radius_m", e.track_radius, "m, voxels this close to the vehicle's track are free (the vehicle was there; frees the blind zone)"},
+      {"local_radius_m", e.local_radius, "m, > 0: each frame updates only changed blocks this close to the vehicle (the rest before writing); 0 = everywhere"},
+  };
+}
+
 std::vector<Field> fusionFields(integrate::FusionMode f) {
   return {{"mode", integrate::toString(f),
            "shared_map (every sensor updates one map) | per_sensor_layers (one map per sensor, fused by the opinion pool [B 4-6])"}};
@@ -243,7 +252,7 @@ integrate::TensorIntegratorConfig parseSensor(const YAML::Node& n, const std::st
 MappingConfig parseMappingConfigNode(const YAML::Node& root, const std::string& context) {
   MappingConfig c;
   if (!root.IsDefined() || root.IsNull()) return c;  // an empty file: all defaults
-  requireKeys(root, {"preprocess", "model", "integrator", "map", "navigation", "fusion", "mapper", "sensors"}, context);
+  requireKeys(root, {"preprocess", "model", "integrator", "map", "navigation", "fusion", "mapper", "esdf", "sensors"}, context);
   c.integrator.preprocess = parsePreprocess(root["preprocess"], context + ": preprocess", c.integrator.preprocess);
   c.integrator.model = parseModel(root["model"], context + ": model", c.integrator.model);
   c.integrator = parseIntegratorSection(root["integrator"], context + ": integrator", c.integrator);
@@ -278,6 +287,14 @@ MappingConfig parseMappingConfigNode(const YAML::Node& root, const std::string& 
     c.mapper.pose_history_s = readDouble(n, "pose_history_s", ctx, c.mapper.pose_history_s);
     c.mapper.max_block_distance_from_vehicle_m =
         readDouble(n, "max_block_distance_from_vehicle_m", ctx, c.mapper.max_block_distance_from_vehicle_m);
+  }
+  if (const YAML::Node n = root["esdf"]; n.IsDefined()) {
+    const std::string ctx = context + ": esdf";
+    requireKeysOf(n, esdfFields(c.esdf), ctx);
+    c.esdf.max_distance = readDouble(n, "max_distance_m", ctx, c.esdf.max_distance);
+    c.esdf.unknown_is_occupied = readBool(n, "unknown_is_occupied", ctx, c.esdf.unknown_is_occupied);
+    c.esdf.track_radius = readDouble(n, "track_radius_m", ctx, c.esdf.track_radius);
+    c.esdf.local_radius = readDouble(n, "local_radius_m", ctx, c.esdf.local_radius);
   }
   if (const YAML::Node n = root["fusion"]; n.IsDefined()) {
     const std::string ctx = context + ": fusion";
@@ -326,6 +343,7 @@ std::string mappingConfigToYaml(const MappingConfig& c, bool comments) {
   renderSection(out, "navigation", navigationFields(c.navigation), 0, "pose lookup per frame (SPEC §6)", comments);
   renderSection(out, "fusion", fusionFields(c.fusion), 0, "several sonars (SPEC §5)", comments);
   renderSection(out, "mapper", mapperFields(c.mapper), 0, "streaming mapper: queues, pose wait, memory bound (docs/engine.md)", comments);
+  renderSection(out, "esdf", esdfFields(c.esdf), 0, "distance field of `sonarmap map --esdf`; its flags override (docs/esdf_planning.md)", comments);
   if (c.sensors.empty()) {
     out << "sensors: {}";
     if (comments)
@@ -356,6 +374,7 @@ std::string mappingConfigToJson(const MappingConfig& c) {
   j["navigation"] = sectionJson(navigationFields(c.navigation));
   j["fusion"] = sectionJson(fusionFields(c.fusion));
   j["mapper"] = sectionJson(mapperFields(c.mapper));
+  j["esdf"] = sectionJson(esdfFields(c.esdf));
   j["sensors"] = nlohmann::json::object();
   for (const auto& [id, s] : c.sensors)
     j["sensors"][id] = {{"model", sectionJson(modelFields(s.model))},
