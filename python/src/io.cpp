@@ -75,6 +75,7 @@ model, integrator, map, navigation and fusion, with optional per-sensor override
       .def_readwrite("navigation", &io::MappingConfig::navigation, "NavigationConfig")
       .def_readwrite("fusion", &io::MappingConfig::fusion, "FusionMode")
       .def_readwrite("mapper", &io::MappingConfig::mapper, "MapperConfig (the streaming Mapper only)")
+      .def_readwrite("esdf", &io::MappingConfig::esdf, "EsdfConfig (the ESDF of `sonarmap map --esdf`)")
       .def_readwrite("sensors", &io::MappingConfig::sensors, "per-sensor TensorIntegratorConfig overrides, by sensor id")
       .def("integrator_for", &io::MappingConfig::integratorFor, py::arg("id"), py::return_value_policy::reference_internal,
            "The config of sensor `id`: its override, or the global integrator config.")
