@@ -45,6 +45,10 @@ TEST(Config, PrintedDefaultsReloadToTheDefaults) {
   EXPECT_EQ(back.map.voxel_size, map::OccupancyMapConfig{}.voxel_size);
   EXPECT_EQ(back.map.clamp_high, map::OccupancyMapConfig{}.clamp_high);
   EXPECT_EQ(back.integrator.preprocess.percentile, PreprocessConfig{}.percentile);
+  EXPECT_EQ(back.esdf.max_distance, esdf::EsdfConfig{}.max_distance);
+  EXPECT_EQ(back.esdf.unknown_is_occupied, esdf::EsdfConfig{}.unknown_is_occupied);
+  EXPECT_EQ(back.esdf.track_radius, esdf::EsdfConfig{}.track_radius);
+  EXPECT_EQ(back.esdf.local_radius, esdf::EsdfConfig{}.local_radius);
   // Every field line has a comment.
   std::istringstream lines(text);
   std::string line;
@@ -72,6 +76,7 @@ map: {voxel_size_m: 0.05, block_size: 8}
 integrator: {free_space: whole_fov, free_space_log_odds: 0.1}
 navigation: {clock_offset_s: -0.25, max_pose_gap_s: 0.2}
 fusion: {mode: per_sensor_layers}
+esdf: {max_distance_m: 3.5, unknown_is_occupied: false, track_radius_m: 0.75, local_radius_m: 20}
 sensors:
   vertical:
     model: {sigma_elevation_deg: 2}
@@ -90,6 +95,10 @@ sensors:
   EXPECT_EQ(c.integrator.free_space, integrate::FreeSpaceMode::kWholeFieldOfView);
   EXPECT_EQ(c.navigation.clock_offset_s, -0.25);
   EXPECT_EQ(c.fusion, integrate::FusionMode::kPerSensorLayers);
+  EXPECT_EQ(c.esdf.max_distance, 3.5);
+  EXPECT_FALSE(c.esdf.unknown_is_occupied);
+  EXPECT_EQ(c.esdf.track_radius, 0.75);
+  EXPECT_EQ(c.esdf.local_radius, 20.0);
   const auto& v = c.integratorFor("vertical");
   EXPECT_NEAR(v.model.sigma_elevation, 2.0 * M_PI / 180.0, 1e-15);
   EXPECT_EQ(v.model.mode, model::CarvingMode::kCarving);  // inherits the global sections
@@ -130,6 +139,11 @@ TEST(Config, ErrorsNameFileLineAndField) {
   EXPECT_NE(e.find("silent_beams"), std::string::npos) << e;
   e = errorOf("integrator: {max_free_log_odds_per_frame: -1}\n");
   EXPECT_NE(e.find("max_free_log_odds_per_frame"), std::string::npos) << e;
+  e = errorOf("esdf: {max_distance_m: 0}\n");
+  EXPECT_NE(e.find("esdf.max_distance_m"), std::string::npos) << e;
+  e = errorOf("esdf:\n  max_distance: 3\n");
+  EXPECT_NE(e.find("max_distance"), std::string::npos) << e;
+  EXPECT_NE(e.find("line 2"), std::string::npos) << e;
 }
 
 // parseMappingConfig takes text (config.h exposes no parser types): empty text is the defaults, the

@@ -14,8 +14,10 @@
 #include <limits>
 #include <numbers>
 #include <set>
+#include <sys/wait.h>
 
 #include "sonarmap/io/dataset.h"
+#include "sonarmap/io/esdf_file.h"
 #include "sonarmap/io/map_file.h"
 #include "sonarmap/io/mapping_pipeline.h"
 #include "sonarmap/io/png_image.h"
@@ -173,6 +175,34 @@ TEST(MapPipeline, FrameOutsidePoseRecordNamesTheLine) {
   io::MappingConfig shifted;
   shifted.navigation.clock_offset_s = 1000.0;
   EXPECT_THROW(io::runMapping(io::readDataset(dir), shifted), std::runtime_error);
+  fs::remove_all(dir);
+}
+
+// `sonarmap map --esdf` (the CLI, run as a process) starts from the config file's esdf section, and a
+// flag replaces a field only when it is given: the written ESDF records the values it was built with.
+TEST(MapPipeline, MapEsdfTakesTheConfigSectionAndOnlyTheGivenFlags) {
+  const std::string dir = (fs::temp_directory_path() / ("sonarmap_pipeline_esdf_" + std::to_string(::getpid()))).string();
+  fs::remove_all(dir);
+  io::Dataset d = makeDataset(dir + "/ds");
+  d.frames.resize(8);  // a few frames are enough to get an ESDF
+  io::writeDatasetIndex(d);
+  std::ofstream(dir + "/esdf.yaml") << "preprocess: {downsample: 1}\nesdf: {max_distance_m: 3.5, unknown_is_occupied: false}\n";
+  const auto mapEsdf = [&](const std::string& name, const std::string& args) {
+    const std::string out = dir + "/" + name;
+    const std::string cmd = std::string(SONARMAP_CLI) + " map " + dir + "/ds -o " + out + " --esdf -q " + args + " > " + dir + "/log.txt 2>&1";
+    const int raw = std::system(cmd.c_str());
+    EXPECT_TRUE(WIFEXITED(raw) && WEXITSTATUS(raw) == 0) << cmd;
+    return io::loadEsdf(out + "/esdf.vdb");
+  };
+  const io::EsdfFileContents defaults = mapEsdf("defaults", "");
+  EXPECT_EQ(defaults.max_distance, esdf::EsdfConfig{}.max_distance);
+  EXPECT_EQ(defaults.unknown_is_occupied, esdf::EsdfConfig{}.unknown_is_occupied);
+  const io::EsdfFileContents from_config = mapEsdf("config", "-c " + dir + "/esdf.yaml");
+  EXPECT_EQ(from_config.max_distance, 3.5);
+  EXPECT_FALSE(from_config.unknown_is_occupied);
+  const io::EsdfFileContents flag_wins = mapEsdf("flag", "-c " + dir + "/esdf.yaml --max-distance 2");
+  EXPECT_EQ(flag_wins.max_distance, 2.0);
+  EXPECT_FALSE(flag_wins.unknown_is_occupied);  // kept from the file: the flag changed one field only
   fs::remove_all(dir);
 }
 

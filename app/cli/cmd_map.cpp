@@ -196,7 +196,7 @@ const bool registered = registerCommand(
       sub.add_flag("--no-voxels-csv", c->no_voxels_csv, "The default (no voxels.csv); accepted for older scripts")
           ->excludes("--voxels-csv");
       sub.add_flag("--esdf", c->esdf,
-                   "Keep the ESDF up to date after every frame (incrementally; with per-sensor layers once at the end) and write OUT/esdf.vdb");
+                   "Keep the ESDF up to date after every frame (incrementally; with per-sensor layers once at the end) and write OUT/esdf.vdb; parameters from the config's esdf section, a flag below overrides its field when given");
       c->esdf_options.add(sub, false);
       addBagOptions(sub, c->bag);
       return [c] { return run(*c); };

@@ -72,3 +72,12 @@ def test_planned_path_keeps_its_clearance(example_map):
     assert esdf.distance(seg).min() >= pc.radius + pc.margin
     with pytest.raises(ValueError, match="start"):
         sonarmap.plan_path(esdf, m.occupied_voxels()["centre"][0], goal, pc)  # inside an obstacle
+
+
+def test_mapping_config_carries_the_esdf_section():
+    cfg = sonarmap.MappingConfig.from_yaml("esdf: {max_distance_m: 3.5, unknown_is_occupied: false}\n")
+    assert cfg.esdf.max_distance == 3.5 and not cfg.esdf.unknown_is_occupied
+    assert cfg.esdf.track_radius == sonarmap.EsdfConfig().track_radius  # the rest stays at the defaults
+    assert "esdf:" in cfg.to_yaml() and "max_distance_m: 3.5" in cfg.to_yaml()
+    with pytest.raises(RuntimeError, match=r"esdf.max_distance_m"):
+        sonarmap.MappingConfig.from_yaml("esdf: {max_distance_m: -1}\n")
