@@ -12,8 +12,8 @@
 namespace sonarmap::python {
 namespace {
 
-// JSON → Python objects through the json module (reports are small).
-py::object toPython(const nlohmann::json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
+// JSON text → Python objects through the json module (reports are small).
+py::object fromJsonText(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
 
 template <class T>
 py::array_t<T> pixelsAs(const PolarImage& image) {
@@ -122,7 +122,7 @@ model, integrator, map, navigation and fusion, with optional per-sensor override
         R"doc(What `sonarmap map` runs: every frame in frames.csv order, at H_IR(t + clock offset) · H_RS, through
 the sensor's integrator. A bad frame raises RuntimeError naming frames.csv's line, the time and the image.
 The GIL is released meanwhile.)doc");
-  m.def("mapping_report", [](const io::MappingResult& r, const io::Dataset& d, const io::MappingConfig& c) { return toPython(io::mappingReport(r, d, c)); },
+  m.def("mapping_report", [](const io::MappingResult& r, const io::Dataset& d, const io::MappingConfig& c) { return fromJsonText(io::mappingReportJson(r, d, c)); },
         py::arg("result"), py::arg("dataset"), py::arg("config"), "run.json's content as a dict.");
   m.def("write_mapping_outputs",
         [](const io::MappingResult& r, const io::Dataset& d, const io::MappingConfig& c, const std::string& out, bool voxels_csv) {
