@@ -3,10 +3,13 @@
 // map against the reference integrator. Text table on stdout, or JSON with --json.
 #include <tbb/global_control.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <stdexcept>
+#include <vector>
 
 #include "command.h"
 #include "sonarmap/perf/bench_cases.h"
@@ -42,9 +45,13 @@ int runSurvey(const BenchCommand& c) {
   });
   if (!c.survey_csv.empty())
     io::writeFileAtomically(c.survey_csv, [&](std::ostream& o) { o << perf::surveyCsv(frames); });
-  // Medians over windows of frames, at map sizes growing by decades.
+  // Medians over windows of frames, at map sizes growing by decades; memory at each window's end.
+  constexpr double kMiB = 1024.0 * 1024.0;
+  const auto mib = [&](std::uint64_t bytes) { return static_cast<double>(bytes) / kMiB; };
+  const auto residual = [&](const perf::SurveyFrame& f) { return mib(f.rss_bytes) - mib(f.block_bytes); };
   std::cout << "survey " << s.case_name << ", " << s.frames << " frames, " << s.step_m << " m per frame\n"
-            << "frames          median ms (wall)  median ms (cpu)  blocks at end\n";
+            << "frames          median ms (wall)  median ms (cpu)  blocks at end   block MiB    RSS MiB  RSS-blocks MiB\n"
+            << std::fixed;
   for (int lo = 1; lo <= s.frames; lo *= 10) {
     const int hi = std::min(s.frames, lo * 10 - 1);
     std::vector<double> wall, cpu;
@@ -52,9 +59,20 @@ int runSurvey(const BenchCommand& c) {
       wall.push_back(frames[static_cast<size_t>(i - 1)].total_s * 1e3);
       cpu.push_back(frames[static_cast<size_t>(i - 1)].cpu_s * 1e3);
     }
-    std::cout << std::setw(6) << lo << "-" << std::setw(6) << hi << std::setw(18) << perf::median(wall) << std::setw(17)
-              << perf::median(cpu) << std::setw(15) << frames[static_cast<size_t>(hi - 1)].blocks << "\n";
+    const perf::SurveyFrame& end = frames[static_cast<size_t>(hi - 1)];
+    std::cout << std::setw(6) << lo << "-" << std::setw(6) << hi << std::setprecision(2) << std::setw(18) << perf::median(wall)
+              << std::setw(17) << perf::median(cpu) << std::setw(15) << end.blocks << std::setprecision(1) << std::setw(12)
+              << mib(end.block_bytes) << std::setw(11) << mib(end.rss_bytes) << std::setw(16) << residual(end) << "\n";
   }
+  // The long-run criterion (docs/long_run.md): memory grows only by the map's new blocks. The
+  // baseline is the end of the first 10 frames, once the integrator's per-frame buffers, TBB's
+  // threads and the allocator's first arenas exist (they are paid once, not per frame).
+  const perf::SurveyFrame& base = frames[static_cast<size_t>(std::min(s.frames, 10) - 1)];
+  const perf::SurveyFrame& last = frames.back();
+  std::cout << std::setprecision(1) << "memory, frame " << base.frame << " to " << last.frame << ": RSS " << mib(base.rss_bytes)
+            << " -> " << mib(last.rss_bytes) << " MiB, map blocks " << base.blocks << " -> " << last.blocks << " ("
+            << mib(base.block_bytes) << " -> " << mib(last.block_bytes) << " MiB); growth besides blocks "
+            << residual(last) - residual(base) << " MiB\n";
   return 0;
 }
 
@@ -98,7 +116,8 @@ const bool registered = registerCommand(
       sub.add_flag("--list", c->list, "List the configurations and exit");
       sub.add_option("--survey", c->survey,
                      "Instead of the suite: integrate the case's frame (default oculus_hf) along a lawn-mower survey of N frames "
-                     "(the map grows every frame) and print the time per frame by decade of frames");
+                     "(the map grows every frame) and print the time per frame by decade of frames and the memory "
+                     "(resident set against the map blocks' memory; docs/long_run.md)");
       sub.add_option("--survey-csv", c->survey_csv, "With --survey: every frame's time and map size as CSV (plot: scripts/plot_survey.py)");
       sub.add_option("--survey-step", c->survey_step, "With --survey: metres advanced per frame (default 0.05)");
       return [c] { return run(*c); };

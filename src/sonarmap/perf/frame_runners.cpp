@@ -3,8 +3,10 @@
 #include <octomap/OcTree.h>
 
 #include <time.h>
+#include <unistd.h>
 
 #include <chrono>
+#include <fstream>
 #include <stdexcept>
 
 #include "sonarmap/geometry/spherical.h"
@@ -23,6 +25,13 @@ double processCpuSeconds() {
   timespec ts{};
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+std::uint64_t residentSetBytes() {
+  std::ifstream statm("/proc/self/statm");
+  std::uint64_t pages_total = 0, pages_resident = 0;
+  if (!(statm >> pages_total >> pages_resident)) return 0;
+  return pages_resident * static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
 }
 
 map::OccupancyMapConfig benchMapConfig(const BenchCase& bench) {

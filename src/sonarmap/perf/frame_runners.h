@@ -32,6 +32,9 @@ struct StageTimes {
 // CPU time of the process so far (s).
 double processCpuSeconds();
 
+// The process's resident set size now (bytes, from /proc/self/statm); 0 where that is unavailable.
+std::uint64_t residentSetBytes();
+
 map::OccupancyMapConfig benchMapConfig(const BenchCase& bench);
 
 class SonarmapRunner {

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "sonarmap/io/map_file.h"
 #include "sonarmap/perf/frame_runners.h"
 
 namespace sonarmap::perf {
@@ -26,6 +27,7 @@ std::vector<SurveyFrame> runSurvey(const SurveyOptions& options, const std::func
   if (options.pooling > 0) config.preprocess.downsample = options.pooling;
   const integrate::TensorIntegrator integrator(config);
   map::OccupancyMap map(benchMapConfig(frame.bench));
+  const std::uint64_t block_bytes = io::blockMemoryBytes(map.layer().blockSize());
   const int per_lane = std::max(1, static_cast<int>(options.lane_length_m / options.step_m));
   std::vector<SurveyFrame> out;
   out.reserve(static_cast<size_t>(options.frames));
@@ -44,6 +46,8 @@ std::vector<SurveyFrame> runSurvey(const SurveyOptions& options, const std::func
     f.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     f.cpu_s = processCpuSeconds() - cpu0;
     f.blocks = map.layer().blockCount();
+    f.block_bytes = f.blocks * block_bytes;
+    f.rss_bytes = residentSetBytes();  // outside the timed interval
     out.push_back(f);
     if (progress) progress(i + 1, options.frames);
   }
@@ -52,9 +56,11 @@ std::vector<SurveyFrame> runSurvey(const SurveyOptions& options, const std::func
 
 std::string surveyCsv(const std::vector<SurveyFrame>& frames) {
   std::ostringstream o;
-  o << "frame,total_ms,cpu_ms,blocks,voxel_updates\n";
+  constexpr double kMiB = 1024.0 * 1024.0;
+  o << "frame,total_ms,cpu_ms,blocks,voxel_updates,rss_mib,block_mib\n";
   for (const SurveyFrame& f : frames)
-    o << f.frame << "," << f.total_s * 1e3 << "," << f.cpu_s * 1e3 << "," << f.blocks << "," << f.voxel_updates << "\n";
+    o << f.frame << "," << f.total_s * 1e3 << "," << f.cpu_s * 1e3 << "," << f.blocks << "," << f.voxel_updates << ","
+      << static_cast<double>(f.rss_bytes) / kMiB << "," << static_cast<double>(f.block_bytes) / kMiB << "\n";
   return o.str();
 }
 

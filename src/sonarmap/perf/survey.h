@@ -1,6 +1,9 @@
 #pragma once
 // The cost follows the field of view, not the map (issue 12): one bench frame's image(s) integrated
-// along a long lawn-mower survey, so the map grows with every frame, timing every frame.
+// along a long lawn-mower survey, so the map grows with every frame, timing every frame. The same
+// run is the long-run memory check (issue 15): after every frame it records the process's resident
+// set and the memory of the map's blocks, whose difference must stay flat (no per-frame growth
+// besides newly allocated blocks). Results: docs/long_run.md.
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -24,11 +27,13 @@ struct SurveyFrame {
   double total_s = 0, cpu_s = 0;  // wall and process CPU time of the frame
   std::uint64_t blocks = 0;       // allocated blocks after the frame (the map's size)
   std::uint64_t voxel_updates = 0;
+  std::uint64_t rss_bytes = 0;    // the process's resident set after the frame (0 where unknown)
+  std::uint64_t block_bytes = 0;  // blocks × io::blockMemoryBytes: the map's own memory after the frame
 };
 
 std::vector<SurveyFrame> runSurvey(const SurveyOptions& options, const std::function<void(int done, int total)>& progress = {});
 
-// CSV: frame,total_ms,cpu_ms,blocks,voxel_updates
+// CSV: frame,total_ms,cpu_ms,blocks,voxel_updates,rss_mib,block_mib
 std::string surveyCsv(const std::vector<SurveyFrame>& frames);
 
 }  // namespace sonarmap::perf
