@@ -3,9 +3,13 @@
 
 #include <unistd.h>
 
+#include <openvdb/io/File.h>
+#include <openvdb/openvdb.h>
+
 #include <bit>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <random>
 #include <tuple>
@@ -112,6 +116,98 @@ TEST(MapFileStream, ACorruptFileIsRefusedNamingIt) {
   std::ofstream(dir / "not.vdb") << "not a map";
   EXPECT_THROW(MapFileStream((dir / "not.vdb").string()), std::runtime_error);
   EXPECT_THROW(MapFileStream((dir / "missing.vdb").string()), std::runtime_error);
+  fs::remove_all(dir);
+}
+
+// Reads a map file with OpenVDB, lets `edit` change its grids, writes it back and re-stamps the file
+// checksum, as another tool would (the data checksum is loadMap's, not the stream's).
+void rewriteWithOpenVdb(const std::string& path, const std::function<void(openvdb::GridPtrVec&)>& edit) {
+  openvdb::initialize();
+  openvdb::GridPtrVecPtr grids;
+  openvdb::MetaMap::Ptr meta;
+  {
+    openvdb::io::File file(path);
+    file.open(false);
+    grids = file.getGrids();
+    meta = file.getMetadata();
+    file.close();
+  }
+  edit(*grids);
+  openvdb::io::File file(path);
+  file.write(*grids, *meta);
+  file.close();
+  stampFileChecksum(path);
+}
+
+std::string streamError(const std::string& path) {
+  try {
+    MapFileStream s(path);
+    s.forEachStoredVoxel([](const map::Index3&, const map::OccupancyVoxel&) {});
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void setMeta(openvdb::GridPtrVec& grids, const std::string& key, std::int64_t value) {
+  for (auto& g : grids)
+    if (g->getName() == "log_odds") g->insertMeta(key, openvdb::Int64Metadata(value));
+}
+
+TEST(MapFileStream, HugeBlockCountIsRefusedBeforeReadingVoxels) {
+  // docs/bad_input.md, map_blocks_too_large_streamed. A few hundred bytes of OpenVDB tiles mark
+  // 512³ = 2^27 blocks active and the metadata agrees; the file checksum is valid. The stream, whose
+  // point is a bounded memory, must refuse it from the counts: it never loads blocks, but it cuts
+  // its slabs block by block and would visit the tiles' voxels one by one.
+  const fs::path dir = tempDir("huge_blocks");
+  const std::string path = (dir / "huge.vdb").string();
+  map::OccupancyMapConfig c;
+  c.block_size = 16;
+  saveMap(map::OccupancyMap(c), path);
+  constexpr std::int64_t kBlocks = std::int64_t{512} * 512 * 512;
+  rewriteWithOpenVdb(path, [&](openvdb::GridPtrVec& grids) {
+    for (auto& g : grids)
+      if (const auto b = openvdb::gridPtrCast<openvdb::BoolGrid>(g); b && g->getName() == "blocks")
+        b->fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(511)), true);
+    setMeta(grids, "block_count", kBlocks);
+  });
+  ASSERT_LT(fs::file_size(path), 100000u);
+  std::string msg = streamError(path);
+  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  EXPECT_NE(msg.find("active tiles standing for 134217728 blocks"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("refused before reading voxels"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("corrupt map"), std::string::npos) << msg;
+  fs::remove_all(dir);
+}
+
+TEST(MapFileStream, CountsThatDisagreeAreRefused) {
+  const fs::path dir = tempDir("counts");
+  std::map<Key, map::OccupancyVoxel> stored;
+  const auto m = randomMap(stored);
+  const std::string path = (dir / "m.vdb").string();
+  const auto blocks = static_cast<std::int64_t>(m.layer().blockCount());
+  // block_count says one block less than the grid holds.
+  saveMap(m, path);
+  rewriteWithOpenVdb(path, [&](openvdb::GridPtrVec& grids) { setMeta(grids, "block_count", blocks - 1); });
+  std::string msg = streamError(path);
+  EXPECT_NE(msg.find("has " + std::to_string(blocks) + " active blocks, the metadata 'block_count' says " + std::to_string(blocks - 1)),
+            std::string::npos)
+      << msg;
+  // More stored voxels than the blocks can hold (8³ voxels each).
+  saveMap(m, path);
+  rewriteWithOpenVdb(path, [&](openvdb::GridPtrVec& grids) { setMeta(grids, "stored_voxels", blocks * 512 + 1); });
+  msg = streamError(path);
+  EXPECT_NE(msg.find(std::to_string(blocks * 512 + 1) + " stored voxels do not fit in " + std::to_string(blocks) + " blocks"),
+            std::string::npos)
+      << msg;
+  // Fewer stored voxels than the file holds: refused while visiting, at the first voxel too many.
+  saveMap(m, path);
+  rewriteWithOpenVdb(path, [&](openvdb::GridPtrVec& grids) { setMeta(grids, "stored_voxels", 100); });
+  msg = streamError(path);
+  EXPECT_NE(msg.find("more voxels than the 100 the file says it stores"), std::string::npos) << msg;
+  // The honest file still streams every voxel (the edits above changed only metadata).
+  saveMap(m, path);
+  EXPECT_EQ(streamError(path), "");
   fs::remove_all(dir);
 }
 

@@ -392,6 +392,10 @@ map::OccupancyMap loadMap(const std::string& path) {
                              "³ voxels needs " + std::to_string(static_cast<double>(needed / (1024.0L * 1024 * 1024))) +
                              " GiB, more than this machine's " +
                              std::to_string(static_cast<double>(available / (1024.0L * 1024 * 1024))) + " GiB: refused before loading");
+  // saveMap writes one active voxel per block, never a tile; a tile would allocate one block for many.
+  if (blocks->tree().activeTileCount() != 0)
+    throw std::runtime_error(path + ": corrupt map: grid 'blocks' holds " + std::to_string(blocks->tree().activeTileCount()) +
+                             " active tiles (a map file has one active voxel per block)");
   for (auto it = blocks->cbeginValueOn(); it; ++it) {
     const openvdb::Coord b = it.getCoord();
     layer.allocateBlock(map::Index3(b.x(), b.y(), b.z()));

@@ -8,10 +8,13 @@
 // (OpenVDB skips the compressed data of leaves outside the slab) and frees them before the next.
 // Memory: one slab's voxels plus the grids' topology, never the whole map.
 //
-// Checks: the file-level checksum (every byte of the file, read in chunks) and the format, version
-// and map parameters, as loadMap does; voxel counts per slab must match the stored voxels in the
-// end. The data-level checksum needs every block in sorted order at once and is checked by loadMap
-// only.
+// Checks: the file-level checksum (every byte of the file, read in chunks; skipped in fuzz builds,
+// SONARMAP_FUZZING, as loadMap does) and the format, version and map parameters, as loadMap does.
+// Counts before per-block work: the "blocks" grid must spell out every block (no OpenVDB tiles, which
+// can stand for billions of blocks in a few bytes), agree with the "block_count" metadata, and the
+// stored voxels must fit in those blocks; a voxel tile larger than the voxels still to come is
+// refused before it is visited; the voxels visited must match the stored count in the end. The
+// data-level checksum needs every block in sorted order at once and is checked by loadMap only.
 #include <cstddef>
 #include <functional>
 #include <string>
