@@ -5,7 +5,8 @@
 //       every frame; one iteration = the whole mission. Counters: median and worst frame (ms, wall
 //       clock), the median frame's CPU time (ms, this thread), changed voxels per second (class
 //       changes + newly allocated voxels / ESDF wall time), raised and lowered voxels per frame.
-//   BM_EsdfBatch/bridge/100   EsdfMap::rebuild of the whole 0.1 m bridge map; voxels per second.
+//   BM_EsdfBatch/<scenario>   EsdfMap::rebuild of the whole 0.1 m map (lakebed: 3 iterations,
+//       bridge: 1); voxels per second of wall clock and of this thread's CPU time (median).
 //   BM_PlanBridge             the bridge passage of docs/esdf_planning.md on that ESDF.
 // The datasets are simulated once into $TMPDIR/sonarmap_bench_<scenario> (seconds; kept for reuse).
 // Heavy: run these alone, e.g. --benchmark_filter=Esdf.
@@ -112,33 +113,39 @@ BENCHMARK_CAPTURE(BM_EsdfIncremental, lakebed, std::string("lakebed"))
 BENCHMARK_CAPTURE(BM_EsdfIncremental, bridge, std::string("bridge"))
     ->Args({100, 0})->Args({100, 10})->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
 
-// The bridge map at 0.1 m with its track, built once.
-struct BridgeMap {
-  io::MappingResult result;
-};
-const BridgeMap& bridgeMap() {
-  static const BridgeMap b{io::runMapping(dataset("bridge"), mappingConfig("bridge", 0.1))};
-  return b;
+// A scenario's map at 0.1 m with its track, built once.
+const io::MappingResult& scenarioMap(const std::string& scenario) {
+  static std::map<std::string, io::MappingResult> cache;
+  auto it = cache.find(scenario);
+  if (it == cache.end()) it = cache.emplace(scenario, io::runMapping(dataset(scenario), mappingConfig(scenario, 0.1))).first;
+  return it->second;
 }
 
-void BM_EsdfBatch(benchmark::State& state) {
+void BM_EsdfBatch(benchmark::State& state, const std::string& scenario) {
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-  const BridgeMap& b = bridgeMap();
+  const io::MappingResult& b = scenarioMap(scenario);
   std::uint64_t voxels = 0;
+  std::vector<double> cpu_s;
   for (auto _ : state) {
-    esdf::EsdfMap field(b.result.map, {});
-    for (size_t i = 1; i < b.result.track.size(); ++i) field.addTrackSegment(b.result.track[i - 1], b.result.track[i]);
+    esdf::EsdfMap field(b.map, {});
+    for (size_t i = 1; i < b.track.size(); ++i) field.addTrackSegment(b.track[i - 1], b.track[i]);
+    const double c0 = threadCpuSeconds();
     voxels = field.rebuild().changed_voxels;
+    cpu_s.push_back(threadCpuSeconds() - c0);
   }
   state.counters["voxels"] = static_cast<double>(voxels);
   state.counters["voxels_per_s"] = benchmark::Counter(static_cast<double>(voxels), benchmark::Counter::kIsIterationInvariantRate);
+  // rebuild() alone (the track and the construction excluded), CPU time of this thread.
+  state.counters["rebuild_cpu_ms"] = 1e3 * median(cpu_s);
+  state.counters["voxels_per_cpu_s"] = static_cast<double>(voxels) / median(cpu_s);
 }
-BENCHMARK(BM_EsdfBatch)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_EsdfBatch, lakebed, std::string("lakebed"))->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK_CAPTURE(BM_EsdfBatch, bridge, std::string("bridge"))->Unit(benchmark::kMillisecond)->Iterations(1);
 
 void BM_PlanBridge(benchmark::State& state) {
-  const BridgeMap& b = bridgeMap();
-  esdf::EsdfMap field(b.result.map, {});
-  for (size_t i = 1; i < b.result.track.size(); ++i) field.addTrackSegment(b.result.track[i - 1], b.result.track[i]);
+  const io::MappingResult& b = scenarioMap("bridge");
+  esdf::EsdfMap field(b.map, {});
+  for (size_t i = 1; i < b.track.size(); ++i) field.addTrackSegment(b.track[i - 1], b.track[i]);
   field.rebuild();
   // docs/esdf_planning.md: the passage between pylons 4 and 5, over the berm.
   const Vec3 start(30.0, 6.25, -3.5), goal(80.0, 6.25, -3.5);

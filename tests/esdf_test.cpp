@@ -239,6 +239,48 @@ TEST_P(RandomMaps, IncrementalEqualsBruteForceAsObstaclesAppearAndDisappear) {
   });
 }
 
+// New blocks whose voxels are mostly of the class they had while unallocated (unknown): the update
+// skips the inside of such a block as a raise source and seeds it from its changed voxels only, so
+// the field must still equal the brute force there (single voxels of the other class deep inside new
+// blocks, new all-unknown blocks beside observed ones and beside each other).
+TEST_P(RandomMaps, NewBlocksOfTheUnallocatedClassEqualBruteForce) {
+  std::mt19937 rng(23);
+  map::OccupancyMap m(smallMap());
+  EsdfConfig cfg;
+  cfg.unknown_is_occupied = GetParam();
+  cfg.max_distance = 1.5;
+  cfg.track_radius = 0.5;
+  EsdfMap e(m, cfg);
+  const Cls other = GetParam() ? Cls::kFree : Cls::kOccupied;  // the class unallocated space is not
+  std::vector<Index3> touched;
+  randomBlock(m, Index3(0, 0, 0), rng, 0.02, 0.3);
+  touched.emplace_back(0, 0, 0);
+  e.update(touched);
+  compareWithBruteForce(e, m, {}, "first block");
+  for (int frame = 0; frame < 6; ++frame) {
+    SCOPED_TRACE("frame " + std::to_string(frame));
+    touched.clear();
+    for (int k = 0; k < 3; ++k) {
+      const Index3 bi(1 + frame, static_cast<std::int64_t>(k % 2), static_cast<std::int64_t>(k / 2));
+      m.layer().allocateBlock(bi);  // every voxel unknown
+      const Index3 o = m.layer().blockOrigin(bi);
+      // one voxel of the other class deep inside, in one block of the three, and a pair in another
+      if (k == 1) setVoxel(m, o + Index3(3 + frame % 2, 4, 3), other);
+      if (k == 2 && frame % 2 == 0) {
+        setVoxel(m, o + Index3(2, 2, 5), other);
+        setVoxel(m, o + Index3(3, 2, 5), other);
+      }
+      touched.push_back(bi);
+    }
+    if (frame == 3) {  // an old voxel changes class beside the new blocks
+      setVoxel(m, Index3(7, 3, 3), other);
+      touched.emplace_back(0, 0, 0);
+    }
+    e.update(touched);
+    compareWithBruteForce(e, m, {}, "frame " + std::to_string(frame));
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(UnknownIsOccupied, RandomMaps, ::testing::Bool(),
                          [](const auto& p) { return p.param ? std::string("UnknownOccupied") : std::string("UnknownFree"); });
 

@@ -40,6 +40,21 @@ EsdfMap::EsdfMap(const map::OccupancyMap& occupancy, const EsdfConfig& config)
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx)
         if (dx || dy || dz) steps_[k++] = {dx, dy, dz, dx * dx + dy * dy + dz * dz, dx + n * (dy + n * dz)};
+  // Face cases: coordinate class 0 (= 0), 1 (inside), 2 (= n − 1); a representative coordinate each.
+  const std::array<int, 3> rep = {0, std::min(1, n - 1), n - 1};
+  for (int cz = 0; cz < 3; ++cz)
+    for (int cy = 0; cy < 3; ++cy)
+      for (int cx = 0; cx < 3; ++cx) {
+        FaceSteps& f = face_steps_[static_cast<size_t>(cx + 3 * cy + 9 * cz)];
+        for (size_t i = 0; i < steps_.size(); ++i) {
+          const Step& o = steps_[i];
+          auto side = [n](int c) { return c < 0 ? -1 : (c >= n ? 1 : 0); };
+          const int bx = side(rep[static_cast<size_t>(cx)] + o.dx), by = side(rep[static_cast<size_t>(cy)] + o.dy),
+                    bz = side(rep[static_cast<size_t>(cz)] + o.dz);
+          f.block[i] = static_cast<std::uint8_t>(neighbourIndex(bx, by, bz));
+          f.delta[i] = o.linear - n * (bx + n * (by + n * bz));
+        }
+      }
   // One bucket per squared distance, up to max (same class) or 3 (a neighbour of the other class);
   // for very long ranges in voxels, buckets of 2^bucket_shift_ squared distances (at most 65536).
   const std::int32_t top = std::max(max_dist2_, 3);
@@ -63,8 +78,8 @@ std::uint32_t EsdfMap::allocate(const Index3& bi) {
   const auto [it, inserted] = slot_of_.try_emplace(bi, id);
   if (!inserted) return it->second;
   Block& block = layer_.allocateBlock(bi);
-  for (EsdfVoxel& e : block.voxels()) e.obstacle = virtualClass();
-  Slot s{&block, bi, {}, std::vector<std::uint8_t>(block.voxels().size(), 0)};
+  for (EsdfVoxel& e : block.voxels()) e.setObstacle(virtualClass());
+  Slot s{&block, bi, {}};
   s.neighbours.fill(kNoSlot);
   s.neighbours[kSelf] = id;
   for (int bz = -1; bz <= 1; ++bz)
@@ -81,8 +96,16 @@ std::uint32_t EsdfMap::allocate(const Index3& bi) {
   return id;
 }
 
+bool EsdfMap::onBlockFace(std::uint32_t local) const {
+  const int n = layer_.blockSize(), mask = n - 1;
+  const auto l = static_cast<int>(local);
+  const int lx = l & mask, ly = (l >> shift_) & mask, lz = l >> (2 * shift_);
+  return lx == 0 || ly == 0 || lz == 0 || lx == n - 1 || ly == n - 1 || lz == n - 1;
+}
+
 // fn(slot or kNoSlot when unallocated, local index, step) for the 26 neighbours of (slot, local).
-// Interior voxels use linear offsets; the others step into the neighbouring block through its slot.
+// Interior voxels use linear offsets; the others step into the neighbouring block through its slot,
+// with the precomputed wrap of their face case.
 template <class Fn>
 void EsdfMap::forEachNeighbour(std::uint32_t slot, std::uint32_t local, Fn&& fn) {
   const int n = layer_.blockSize(), mask = n - 1;
@@ -92,16 +115,15 @@ void EsdfMap::forEachNeighbour(std::uint32_t slot, std::uint32_t local, Fn&& fn)
     for (const Step& o : steps_) fn(slot, static_cast<std::uint32_t>(l + o.linear), o);
     return;
   }
+  auto cls = [n](int c) { return c == 0 ? 0 : (c == n - 1 ? 2 : 1); };
+  const FaceSteps& f = face_steps_[static_cast<size_t>(cls(lx) + 3 * cls(ly) + 9 * cls(lz))];
   const Slot& s = slots_[slot];
-  for (const Step& o : steps_) {
-    const int x = lx + o.dx, y = ly + o.dy, z = lz + o.dz;
-    const int k = neighbourIndex(x < 0 ? -1 : (x >= n ? 1 : 0), y < 0 ? -1 : (y >= n ? 1 : 0), z < 0 ? -1 : (z >= n ? 1 : 0));
-    const std::uint32_t ns = s.neighbours[static_cast<size_t>(k)];
-    if (ns == kNoSlot) {
-      fn(kNoSlot, 0u, o);
-      continue;
-    }
-    fn(ns, static_cast<std::uint32_t>((x & mask) | ((y & mask) << shift_) | ((z & mask) << (2 * shift_))), o);
+  for (size_t i = 0; i < steps_.size(); ++i) {
+    const std::uint32_t ns = s.neighbours[f.block[i]];
+    if (ns == kNoSlot)
+      fn(kNoSlot, 0u, steps_[i]);
+    else
+      fn(ns, static_cast<std::uint32_t>(l + f.delta[i]), steps_[i]);
   }
 }
 
@@ -117,11 +139,11 @@ bool EsdfMap::classAtOffset(std::uint32_t slot, std::uint32_t local, const std::
   else
     ns = findSlot(Index3(s.index.x() + bx, s.index.y() + by, s.index.z() + bz));
   if (ns == kNoSlot) return virtualClass();
-  return slots_[ns].block->voxels()[static_cast<size_t>((x & mask) | ((y & mask) << shift_) | ((z & mask) << (2 * shift_)))].obstacle != 0;
+  return slots_[ns].block->voxels()[static_cast<size_t>((x & mask) | ((y & mask) << shift_) | ((z & mask) << (2 * shift_)))].obstacle();
 }
 
 bool EsdfMap::classOf(const map::OccupancyVoxel* v, const EsdfVoxel* stored) const {
-  if (stored && stored->on_track) return false;
+  if (stored && stored->onTrack()) return false;
   const map::Occupancy c = v ? occupancy_->classify(*v) : map::Occupancy::kUnknown;
   if (c == map::Occupancy::kOccupied) return true;
   if (c == map::Occupancy::kFree) return false;
@@ -151,19 +173,23 @@ void EsdfMap::addTrackSegment(const Vec3& a, const Vec3& b) {
         Block* block = slots_[allocate(bi)].block;
         const Index3 l = layer_.voxelToLocal(v);
         EsdfVoxel& e = block->at(static_cast<int>(l.x()), static_cast<int>(l.y()), static_cast<int>(l.z()));
-        if (!e.on_track) {
-          e.on_track = 1;
+        if (!e.onTrack()) {
+          e.flags |= EsdfVoxel::kOnTrack;
           dirty_.insert(bi);
         }
       }
 }
 
 void EsdfMap::beginWave() {
-  // The expansion marks are epochs 1 … 255; when they wrap, every mark is cleared (once per 255 waves).
-  if (++epoch_ == 0) {
-    for (Slot& s : slots_) std::fill(s.expanded.begin(), s.expanded.end(), std::uint8_t{0});
-    epoch_ = 1;
+  // Three marks per wave (epochs 1 … 255); when they wrap, every mark is cleared (once per 85 waves).
+  if (epoch_ > 252) {
+    for (Slot& s : slots_)
+      for (EsdfVoxel& v : s.block->voxels()) v.mark = 0;
+    epoch_ = 0;
   }
+  cleared_mark_ = ++epoch_;
+  queued_mark_ = ++epoch_;
+  expanded_mark_ = ++epoch_;
   current_bucket_ = 0;
 }
 
@@ -176,66 +202,71 @@ void EsdfMap::push(std::uint32_t slot, std::uint32_t local, std::int32_t d2) {
   buckets_[b].push_back({slot, local, d2});
 }
 
-void EsdfMap::seed(const Item& item) {
-  EsdfVoxel& self = voxel(item.slot, item.local);
-  const bool cls = self.obstacle != 0;
-  std::int32_t best = self.dist2;
-  const Step* best_o = nullptr;
-  forEachNeighbour(item.slot, item.local, [&](std::uint32_t ns, std::uint32_t nl, const Step& o) {
-    const bool ncls = ns != kNoSlot ? voxel(ns, nl).obstacle != 0 : virtualClass();
-    if (ncls != cls && o.d2 < best) {
-      best = o.d2;
-      best_o = &o;
-    }
-  });
-  if (!best_o) return;
-  self.dist2 = best;
-  self.parent[0] = static_cast<std::int16_t>(best_o->dx);
-  self.parent[1] = static_cast<std::int16_t>(best_o->dy);
-  self.parent[2] = static_cast<std::int16_t>(best_o->dz);
-  slots_[item.slot].expanded[item.local] = 0;
-  push(item.slot, item.local, best);
-}
-
-void EsdfMap::propagate(std::vector<Item>& cleared, bool raise, EsdfUpdateStats& stats) {
-  beginWave();
-  // 1. Raise: clear every voxel whose parent changed class, spreading from the changed voxels.
-  //    Valid voxels met on the way border the cleared region: they re-propagate in the lower wave.
-  for (size_t head = 0; raise && head < cleared.size(); ++head) {
+// One pass over the neighbours of every voxel in `cleared` (which grows while the raise spreads):
+//   * raise (when `raise`): a neighbour whose parent now has its own class is cleared and spreads the
+//     raise; a valid one borders the cleared region and is queued once for the lower wave;
+//   * seed: a cleared voxel next to the other class takes the nearest such neighbour as parent. The
+//     lower wave then offers it to its other-class neighbours, so of two adjacent cleared voxels of
+//     different classes one seed suffices (the inside of a new block is seeded that way).
+void EsdfMap::raiseAndSeed(std::vector<Item>& cleared, bool raise) {
+  const bool virtual_cls = virtualClass();
+  for (size_t head = 0; head < cleared.size(); ++head) {
     const Item item = cleared[head];
-    forEachNeighbour(item.slot, item.local, [&](std::uint32_t ns, std::uint32_t nl, const Step&) {
-      if (ns == kNoSlot) return;
+    EsdfVoxel& self = voxel(item.slot, item.local);
+    const bool cls = self.obstacle();
+    std::int32_t best = self.dist2;
+    const Step* best_o = nullptr;
+    forEachNeighbour(item.slot, item.local, [&](std::uint32_t ns, std::uint32_t nl, const Step& o) {
+      if (ns == kNoSlot) {
+        if (virtual_cls != cls && o.d2 < best) {
+          best = o.d2;
+          best_o = &o;
+        }
+        return;
+      }
       EsdfVoxel& u = voxel(ns, nl);
-      if (u.dist2 == EsdfVoxel::kNone) return;
-      if (classAtOffset(ns, nl, u.parent) == (u.obstacle != 0)) {
-        u.dist2 = EsdfVoxel::kNone;
+      if (u.obstacle() != cls) {
+        if (o.d2 < best) {
+          best = o.d2;
+          best_o = &o;
+        }
+      }
+      if (!raise || u.mark == cleared_mark_ || u.mark == queued_mark_ || u.dist2 == EsdfVoxel::kNone) return;
+      if (classAtOffset(ns, nl, u.parent) == u.obstacle()) {
+        clear(u);
         cleared.push_back({ns, nl, EsdfVoxel::kNone});
       } else {
+        u.mark = queued_mark_;
         push(ns, nl, u.dist2);
       }
     });
+    if (!best_o) continue;
+    self.dist2 = best;
+    self.parent[0] = static_cast<std::int16_t>(best_o->dx);
+    self.parent[1] = static_cast<std::int16_t>(best_o->dy);
+    self.parent[2] = static_cast<std::int16_t>(best_o->dz);
+    push(item.slot, item.local, best);
   }
-  stats.raised_voxels += cleared.size();
-  // 2. Cleared voxels next to the other class are boundary voxels: their parent is that neighbour.
-  for (const Item& item : cleared) seed(item);
-  // 3. Lower, nearest first: a voxel offers its parent to same-class neighbours and itself to
-  //    other-class ones. Entries whose voxel changed since, or was expanded with this value, are skipped.
+}
+
+// A voxel offers its parent to same-class neighbours and itself to other-class ones, nearest first.
+// Entries whose voxel changed since, or was expanded with this value, are skipped.
+void EsdfMap::lower(EsdfUpdateStats& stats) {
   for (; static_cast<size_t>(current_bucket_) < buckets_.size(); ++current_bucket_) {
     std::vector<Item>& bucket = buckets_[static_cast<size_t>(current_bucket_)];
     for (size_t i = 0; i < bucket.size(); ++i) {
       const Item item = bucket[i];  // a copy: pushes into this bucket may reallocate it
-      const EsdfVoxel& self = voxel(item.slot, item.local);
-      std::uint8_t& mark = slots_[item.slot].expanded[item.local];
-      if (self.dist2 != item.d2 || mark == epoch_) continue;
-      mark = epoch_;
-      const bool cls = self.obstacle != 0;
-      const std::int16_t* parent = self.parent;
+      EsdfVoxel& self = voxel(item.slot, item.local);
+      if (self.dist2 != item.d2 || self.mark == expanded_mark_) continue;
+      self.mark = expanded_mark_;
+      const bool cls = self.obstacle();
+      const std::int16_t px0 = self.parent[0], py0 = self.parent[1], pz0 = self.parent[2];
       forEachNeighbour(item.slot, item.local, [&](std::uint32_t ns, std::uint32_t nl, const Step& o) {
         if (ns == kNoSlot) return;
         EsdfVoxel& w = voxel(ns, nl);
-        if ((w.obstacle != 0) == cls) {
+        if (w.obstacle() == cls) {
           // The same parent, seen from the neighbour: parent − neighbour = parent offset − step.
-          const int px = parent[0] - o.dx, py = parent[1] - o.dy, pz = parent[2] - o.dz;
+          const int px = px0 - o.dx, py = py0 - o.dy, pz = pz0 - o.dz;
           const std::int32_t d2 = px * px + py * py + pz * pz;
           if (d2 >= w.dist2 || d2 > max_dist2_) return;
           w.dist2 = d2;
@@ -250,12 +281,18 @@ void EsdfMap::propagate(std::vector<Item>& cleared, bool raise, EsdfUpdateStats&
           w.parent[2] = static_cast<std::int16_t>(-o.dz);
         }
         ++stats.lowered_voxels;
-        slots_[ns].expanded[nl] = 0;
+        w.mark = 0;
         push(ns, nl, w.dist2);
       });
     }
     bucket.clear();
   }
+}
+
+void EsdfMap::propagate(std::vector<Item>& cleared, bool raise, EsdfUpdateStats& stats) {
+  raiseAndSeed(cleared, raise);
+  if (raise) stats.raised_voxels += cleared.size();
+  lower(stats);
 }
 
 EsdfUpdateStats EsdfMap::rebuild() {
@@ -265,21 +302,41 @@ EsdfUpdateStats EsdfMap::rebuild() {
   for (const auto& [bi, slot] : slot_of_)
     if (!occupancy_->layer().findBlock(bi)) order.push_back(bi);
   std::sort(order.begin(), order.end(), lexLess);
-  std::vector<Item> all;
-  all.reserve(order.size() * static_cast<size_t>(layer_.blockSize()) * layer_.blockSize() * layer_.blockSize());
+  beginWave();
+  std::vector<std::uint32_t> slots;
+  slots.reserve(order.size());
+  size_t obstacles = 0, total = 0;
   for (const Index3& bi : order) {
     const std::uint32_t slot = allocate(bi);
+    slots.push_back(slot);
     std::vector<EsdfVoxel>& voxels = slots_[slot].block->voxels();
     const auto* occupancy_block = occupancy_->layer().findBlock(bi);  // same block size: same local index
     for (size_t local = 0; local < voxels.size(); ++local) {
       EsdfVoxel& e = voxels[local];
-      e.obstacle = classOf(occupancy_block ? &occupancy_block->voxels()[local] : nullptr, &e);
-      e.dist2 = EsdfVoxel::kNone;
-      all.push_back({slot, static_cast<std::uint32_t>(local), EsdfVoxel::kNone});
+      e.setObstacle(classOf(occupancy_block ? &occupancy_block->voxels()[local] : nullptr, &e));
+      clear(e);
+      obstacles += e.obstacle();
     }
+    total += voxels.size();
     ++stats.blocks_checked;
   }
-  stats.changed_voxels = all.size();
+  // Seeds: of two adjacent voxels of different classes, one seeded voxel suffices (the lower wave
+  // offers it to the other), so only the voxels of the rarer class are scanned — plus, when that is
+  // the unallocated space's class, the other class's voxels on faces towards unallocated blocks,
+  // whose other-class neighbours there are never expanded.
+  const bool seed_class = obstacles * 2 <= total;
+  const bool border_too = seed_class == virtualClass();
+  std::vector<Item> all;
+  for (const std::uint32_t slot : slots) {
+    const Slot& s = slots_[slot];
+    const bool open = border_too && std::find(s.neighbours.begin(), s.neighbours.end(), kNoSlot) != s.neighbours.end();
+    const std::vector<EsdfVoxel>& voxels = s.block->voxels();
+    for (size_t local = 0; local < voxels.size(); ++local) {
+      const auto l = static_cast<std::uint32_t>(local);
+      if (voxels[local].obstacle() == seed_class || (open && onBlockFace(l))) all.push_back({slot, l, EsdfVoxel::kNone});
+    }
+  }
+  stats.changed_voxels = total;
   dirty_.clear();
   fresh_.clear();
   // No raise wave: every voxel was reset. In FIFO order (one bucket): with every boundary voxel seeded
@@ -315,6 +372,7 @@ EsdfUpdateStats EsdfMap::process(bool everywhere, const std::optional<Vec3>& veh
   }
   stats.blocks_deferred = dirty_.size();
   std::sort(work.begin(), work.end(), lexLess);
+  beginWave();
   std::vector<Item> changed;
   for (const Index3& bi : work) {
     const auto* occupancy_block = occupancy_->layer().findBlock(bi);
@@ -332,13 +390,19 @@ EsdfUpdateStats EsdfMap::process(bool everywhere, const std::optional<Vec3>& veh
     for (size_t local = 0; local < voxels.size(); ++local) {
       EsdfVoxel& e = voxels[local];
       const bool cls = classOf(occupancy_block ? &occupancy_block->voxels()[local] : nullptr, &e);
-      if (!fresh && cls == (e.obstacle != 0)) continue;
-      e.obstacle = cls;
-      e.dist2 = EsdfVoxel::kNone;
-      changed.push_back({slot, static_cast<std::uint32_t>(local), EsdfVoxel::kNone});
+      const bool class_changed = cls != (fresh ? virtualClass() : e.obstacle());
+      if (!fresh && !class_changed) continue;
+      e.setObstacle(cls);
+      clear(e);
+      ++stats.changed_voxels;
+      // A new block's voxel of the class it had while unallocated changes no parent elsewhere: it
+      // only needs its own value. Inside the block its neighbours are all cleared, so it has nothing
+      // to raise or queue, and is seeded by its changed neighbours (raiseAndSeed): it stays out of
+      // the list. On the block's faces it borders valid voxels, which must be queued.
+      if (class_changed || onBlockFace(static_cast<std::uint32_t>(local)))
+        changed.push_back({slot, static_cast<std::uint32_t>(local), EsdfVoxel::kNone});
     }
   }
-  stats.changed_voxels = changed.size();
   if (!changed.empty()) propagate(changed, true, stats);
   return stats;
 }
@@ -346,7 +410,7 @@ EsdfUpdateStats EsdfMap::process(bool everywhere, const std::optional<Vec3>& veh
 double EsdfMap::distance(const Index3& voxel) const {
   const EsdfVoxel* e = layer_.findVoxel(voxel);
   if (!e) return virtualClass() ? -config_.max_distance : config_.max_distance;
-  const double sign = e->obstacle ? -1.0 : 1.0;
+  const double sign = e->obstacle() ? -1.0 : 1.0;
   if (e->dist2 == EsdfVoxel::kNone) return sign * config_.max_distance;
   const double v = layer_.voxelSize();
   return sign * std::min(config_.max_distance, (std::sqrt(static_cast<double>(e->dist2)) - 0.5) * v);

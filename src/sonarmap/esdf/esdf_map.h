@@ -63,13 +63,19 @@ struct EsdfConfig {
   void validate() const;  // throws std::invalid_argument naming the field ("esdf.max_distance_m: …")
 };
 
-// 12 bytes per voxel.
+// 12 bytes per voxel: the field, the class and the waves' bookkeeping together (a separate
+// bookkeeping array cost a second cache miss per visited voxel).
 struct EsdfVoxel {
   static constexpr std::int32_t kNone = std::numeric_limits<std::int32_t>::max();
+  static constexpr std::uint8_t kObstacle = 1;  // flags: the class the field was computed for
+  static constexpr std::uint8_t kOnTrack = 2;   // flags: within track_radius of the vehicle's track
   std::int32_t dist2 = kNone;             // squared distance to the parent, voxels²; kNone: none within max
   std::int16_t parent[3] = {0, 0, 0};     // parent − this voxel, voxels (valid when dist2 != kNone)
-  std::uint8_t obstacle = 0;              // the class the field was computed for (1 = obstacle)
-  std::uint8_t on_track = 0;              // 1: within track_radius of the vehicle's track
+  std::uint8_t flags = 0;                 // kObstacle | kOnTrack
+  std::uint8_t mark = 0;                  // the wave epoch that last cleared, queued or expanded it (EsdfMap)
+  bool obstacle() const { return (flags & kObstacle) != 0; }
+  bool onTrack() const { return (flags & kOnTrack) != 0; }
+  void setObstacle(bool o) { flags = static_cast<std::uint8_t>((flags & ~kObstacle) | (o ? kObstacle : 0)); }
 };
 static_assert(sizeof(EsdfVoxel) == 12);
 
@@ -77,7 +83,7 @@ struct EsdfUpdateStats {
   std::uint64_t blocks_checked = 0;    // blocks whose classes were compared
   std::uint64_t blocks_deferred = 0;   // changed blocks left for later (local_radius)
   std::uint64_t changed_voxels = 0;    // voxels whose class changed (or that were newly allocated)
-  std::uint64_t raised_voxels = 0;     // voxels cleared by the raise wave (changed ones included)
+  std::uint64_t raised_voxels = 0;     // voxels cleared by the raise wave (changed ones included; not the inside of new blocks; 0 in rebuild())
   std::uint64_t lowered_voxels = 0;    // voxel updates by the lower wave
 };
 
@@ -95,7 +101,7 @@ class EsdfMap {
   // Within track_radius of the vehicle's track (free whatever the map says)?
   bool onTrack(const Index3& voxel) const {
     const EsdfVoxel* v = layer_.findVoxel(voxel);
-    return v && v->on_track;
+    return v && v->onTrack();
   }
   double voxelSize() const { return layer_.voxelSize(); }
 
@@ -133,13 +139,11 @@ class EsdfMap {
   using Block = map::Block<EsdfVoxel>;
   static constexpr std::uint32_t kNoSlot = std::numeric_limits<std::uint32_t>::max();
   // An allocated ESDF block with the slots of its 26 neighbours, so that the waves step across block
-  // faces without a hash lookup (the lookups were most of the time), and per voxel the wave that last
-  // expanded it (an epoch; 0 = its value changed since), so no voxel is expanded twice for one value.
+  // faces without a hash lookup (the lookups were most of the time).
   struct Slot {
     Block* block;
     Index3 index;
     std::array<std::uint32_t, 27> neighbours;  // [(dx+1) + 3 (dy+1) + 9 (dz+1)]; kNoSlot: unallocated
-    std::vector<std::uint8_t> expanded;
   };
   // A voxel in a wave: its block's slot, its linear index there, and (lower wave) the squared
   // distance it had when queued — an entry whose voxel has changed since is stale and skipped.
@@ -154,10 +158,18 @@ class EsdfMap {
     std::int32_t d2;
     std::int32_t linear;
   };
+  // For a voxel on a block face, edge or corner: per step, the neighbour block (Slot::neighbours
+  // index) and the change of the linear index, wrapping into that block. 27 cases, by whether each
+  // coordinate is 0, inside, or n − 1.
+  struct FaceSteps {
+    std::array<std::uint8_t, 26> block;
+    std::array<std::int32_t, 26> delta;
+  };
 
   std::uint32_t allocate(const Index3& block);  // the block's slot, allocating it (virtual class) if new
   std::uint32_t findSlot(const Index3& block) const;
   EsdfVoxel& voxel(std::uint32_t slot, std::uint32_t local) { return slots_[slot].block->voxels()[local]; }
+  bool onBlockFace(std::uint32_t local) const;
   template <class Fn>
   void forEachNeighbour(std::uint32_t slot, std::uint32_t local, Fn&& fn);
   // The stored class of the voxel at `offset` (voxels) from (slot, local); unallocated → virtual.
@@ -166,9 +178,16 @@ class EsdfMap {
   bool classOf(const map::OccupancyVoxel* occupancy, const EsdfVoxel* stored) const;  // nullptr: unallocated
   bool virtualClass() const { return config_.unknown_is_occupied; }
   EsdfUpdateStats process(bool everywhere, const std::optional<Vec3>& vehicle);
-  // Raise (when `raise`) from the reset voxels in `cleared`, seed the boundary, then the lower wave.
+  // Marks a reset voxel (dist2 = kNone) as cleared by this wave.
+  void clear(EsdfVoxel& v) {
+    v.dist2 = EsdfVoxel::kNone;
+    v.mark = cleared_mark_;
+  }
+  // 1. From the cleared voxels in `cleared` (when `raise`: spreading to every voxel whose parent changed
+  //    class), seeding the boundary; 2. the lower wave.
   void propagate(std::vector<Item>& cleared, bool raise, EsdfUpdateStats& stats);
-  void seed(const Item& item);
+  void raiseAndSeed(std::vector<Item>& cleared, bool raise);
+  void lower(EsdfUpdateStats& stats);
   void push(std::uint32_t slot, std::uint32_t local, std::int32_t d2);
   void beginWave();
 
@@ -178,6 +197,7 @@ class EsdfMap {
   std::int32_t max_dist2_ = 0;
   int shift_ = 0;  // log2(block size)
   std::array<Step, 26> steps_{};  // the 26-neighbourhood
+  std::array<FaceSteps, 27> face_steps_{};
   std::vector<Slot> slots_;
   std::unordered_map<Index3, std::uint32_t, map::Index3Hash> slot_of_;
   std::unordered_set<Index3, map::Index3Hash> dirty_;  // blocks to recheck
@@ -188,7 +208,11 @@ class EsdfMap {
   std::int32_t current_bucket_ = 0;
   int bucket_shift_ = 0;
   bool nearest_first_ = true;  // false: one FIFO bucket (rebuild())
+  // Per wave, three epochs in EsdfVoxel::mark: cleared (reset by this wave: dist2 is being recomputed),
+  // queued (valid, offered to the lower wave by the raise; not checked again) and expanded (passed on
+  // its current value; a later improvement resets the mark).
   std::uint8_t epoch_ = 0;
+  std::uint8_t cleared_mark_ = 0, queued_mark_ = 0, expanded_mark_ = 0;
 };
 
 }  // namespace sonarmap::esdf
