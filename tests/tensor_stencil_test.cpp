@@ -1,6 +1,7 @@
 // The stencil path of the tensor (model/return_stencils.h): the same tensor as the plain separable
 // evaluation (and the direct formula) on random images and non-uniform bearing tables, with and without
-// first-return free space and at any σ; independent of the thread count; not used where it does not apply.
+// first-return free space, at any σ, for the log-odds sum and the maximum; independent of the thread
+// count; not used where it does not apply.
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
@@ -28,13 +29,15 @@ SonarDescription randomSonar(std::mt19937& rng, int trial) {
 
 TEST(TensorStencils, SameTensorAsThePlainSeparableEvaluation) {
   std::mt19937 rng(12);
-  for (int trial = 0; trial < 8; ++trial) {
-    const SonarDescription sonar = randomSonar(rng, trial);
+  for (int trial = 0; trial < 16; ++trial) {
+    const SonarDescription sonar = randomSonar(rng, trial % 8);
     PolarImage image(sonar.range_bins, sonar.beams);
-    std::bernoulli_distribution hit(0.03 + 0.02 * trial);
+    std::bernoulli_distribution hit(0.03 + 0.02 * (trial % 8));
     for (float& v : image.data()) v = hit(rng) ? 60.0f : 0.0f;
     SensorModelConfig config;
-    config.elevation_levels = 3 + 2 * trial;
+    // Trials 8-15 repeat 0-7 with the maximum (source B's combination) in place of the sum.
+    if (trial >= 8) config.combination = TensorCombination::kMax;
+    config.elevation_levels = 3 + 2 * (trial % 8);
     config.first_return_free_log_odds = trial % 3 == 0 ? 0.0 : 4.0;
     if (trial % 4 == 1) config.sigma_range = 2.3 * sonar.binSize();  // σ not a whole number of bins
     if (trial % 4 == 2) config.sigma_azimuth = 0.6 * sonar.meanBeamSpacing();
@@ -81,7 +84,7 @@ TEST(TensorStencils, OnlyWhereTheyApply) {
   EXPECT_THROW(ReturnStencils(sonar, config), std::invalid_argument);
   config = {};
   config.combination = TensorCombination::kMax;
-  EXPECT_FALSE(ReturnStencils::applicable(config));
+  EXPECT_TRUE(ReturnStencils::applicable(config));
   config = {};
   config.intensity_weighted = true;
   EXPECT_FALSE(ReturnStencils::applicable(config));

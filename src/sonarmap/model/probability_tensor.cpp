@@ -202,22 +202,37 @@ SONARMAP_SIMD_CLONES void addRow(float* __restrict dst, const float* __restrict 
 // One return's stencil rows d0 … d1 of levels 0 … levels − 1 into the tensor: `dst` is the cell
 // (level 0, row of d0, first beam of the window), `src` the stencil's row d0 of level 0. Rows of
 // `width` = 8 or 16 floats get a fixed-length loop the compiler turns into whole vector operations.
-SONARMAP_SIMD_CLONES void addStencil(float* __restrict dst, size_t level_stride, size_t row_stride,
-                                     const float* __restrict src, size_t src_level_stride, int levels, int rows,
-                                     int width, int n) {
+// Combine is the log-odds sum (+) or the maximum (TensorCombination).
+template <class Combine>
+inline void combineStencil(float* __restrict dst, size_t level_stride, size_t row_stride, const float* __restrict src,
+                           size_t src_level_stride, int levels, int rows, int width, int n, Combine combine) {
   for (int l = 0; l < levels; ++l) {
     float* d = dst + static_cast<size_t>(l) * level_stride;
     const float* s = src + static_cast<size_t>(l) * src_level_stride;
     for (int r = 0; r < rows; ++r, d += row_stride, s += width) {
       if (n == 16) {
-        for (int j = 0; j < 16; ++j) d[j] += s[j];
+        for (int j = 0; j < 16; ++j) d[j] = combine(d[j], s[j]);
       } else if (n == 8) {
-        for (int j = 0; j < 8; ++j) d[j] += s[j];
+        for (int j = 0; j < 8; ++j) d[j] = combine(d[j], s[j]);
       } else {
-        for (int j = 0; j < n; ++j) d[j] += s[j];
+        for (int j = 0; j < n; ++j) d[j] = combine(d[j], s[j]);
       }
     }
   }
+}
+
+SONARMAP_SIMD_CLONES void addStencil(float* __restrict dst, size_t level_stride, size_t row_stride,
+                                     const float* __restrict src, size_t src_level_stride, int levels, int rows,
+                                     int width, int n) {
+  combineStencil(dst, level_stride, row_stride, src, src_level_stride, levels, rows, width, n,
+                 [](float a, float b) { return a + b; });
+}
+
+SONARMAP_SIMD_CLONES void maxStencil(float* __restrict dst, size_t level_stride, size_t row_stride,
+                                     const float* __restrict src, size_t src_level_stride, int levels, int rows,
+                                     int width, int n) {
+  combineStencil(dst, level_stride, row_stride, src, src_level_stride, levels, rows, width, n,
+                 [](float a, float b) { return a < b ? b : a; });
 }
 
 // SensorModelConfig::silent_beams as the limit firstReturnFree takes.
@@ -237,6 +252,8 @@ void buildWithStencils(const SonarDescription& sonar, const PolarImage& image, c
   const int distinct = stencils.distinctLevels();
   const int radius = stencils.rowRadius(), stencil_rows = 2 * radius + 1;
   const bool free_space = config.first_return_free_log_odds > 0.0;
+  // The tensor starts at 0; see ReturnStencils on why the maximum may start there too.
+  const bool use_max = config.combination == TensorCombination::kMax;
   const std::vector<int> first = free_space ? firstReturnRows(image) : std::vector<int>{};
   const double silent_limit = free_space ? silentLimit(sonar, image, config) : 0.0;
   constexpr int kBand = 8;
@@ -256,9 +273,10 @@ void buildWithStencils(const SonarDescription& sonar, const PolarImage& image, c
           const ReturnStencils::Column c = stencils.column(cb);
           // Whole padded rows (their zero tail adds nothing) unless they would run past the last beam.
           const int n = c.first + c.width <= cols ? c.width : c.count;
-          addStencil(&tensor.at(0, rb + d0, c.first), level_stride, static_cast<size_t>(cols),
-                     c.values + static_cast<size_t>(d0 + radius) * static_cast<size_t>(c.width),
-                     static_cast<size_t>(stencil_rows) * static_cast<size_t>(c.width), distinct, d1 - d0 + 1, c.width, n);
+          (use_max ? maxStencil : addStencil)(&tensor.at(0, rb + d0, c.first), level_stride, static_cast<size_t>(cols),
+                                              c.values + static_cast<size_t>(d0 + radius) * static_cast<size_t>(c.width),
+                                              static_cast<size_t>(stencil_rows) * static_cast<size_t>(c.width), distinct,
+                                              d1 - d0 + 1, c.width, n);
         }
       }
       if (free_space)

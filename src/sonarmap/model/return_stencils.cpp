@@ -9,13 +9,12 @@
 namespace sonarmap::model {
 
 bool ReturnStencils::applicable(const SensorModelConfig& config) {
-  return config.mode == CarvingMode::kNoCarving && config.combination == TensorCombination::kLogOddsSum &&
-         !config.intensity_weighted;
+  return config.mode == CarvingMode::kNoCarving && !config.intensity_weighted;
 }
 
 ReturnStencils::ReturnStencils(const SonarDescription& sonar, const SensorModelConfig& config)
     : sonar_(sonar), config_(config) {
-  if (!applicable(config)) throw std::invalid_argument("ReturnStencils: needs no carving, log-odds sum, one lambda");
+  if (!applicable(config)) throw std::invalid_argument("ReturnStencils: needs no carving and one lambda");
   config.validate();
   const ModelSigmas sigma = resolveSigmas(config, sonar);
   QcdfCounter cdf;

@@ -2,13 +2,16 @@
 // The log-odds footprint of one return, precomputed per beam so that building a frame's probability
 // tensor needs no logarithm at all (docs/performance.md, "tensor").
 //
-// Without carving, with one λ for every return (not intensity-weighted) and log-odds sums, the
+// Without carving and with one λ for every return (not intensity-weighted), the
 // contribution of a return at (bin rb, beam cb) to tensor cell (l, rb + di, j) is
 //     logit(P(f(di·Δr/σ_r), g((θ_j − θ_cb)/σ_θ), h_l))
 // (range bins are uniform, so f depends on the bin offset di only; the bearing table may be non-uniform,
 // so g depends on the beam). Every return of beam cb therefore adds the same stencil; a stencil has
 // (2W+1) rows × the beam's azimuth window × levels, W = the range support in bins. The stencils depend
 // only on the sonar and the model, not on the image: a TensorIntegrator computes them once and keeps them.
+// Both combinations apply: the log-odds sum adds the stencils, the maximum takes the cell-wise maximum
+// (without carving every contribution is ≥ 0, so a maximum started at 0 is the reference's maximum
+// started at −∞ with untouched cells set to 0).
 #include <cstdint>
 #include <vector>
 
@@ -19,7 +22,7 @@ namespace sonarmap::model {
 
 class ReturnStencils {
  public:
-  // Whether the stencils apply: no carving, log-odds sum, not intensity-weighted.
+  // Whether the stencils apply: no carving, not intensity-weighted (either combination).
   static bool applicable(const SensorModelConfig& config);
   // `sonar` describes the image (after pooling). Throws std::invalid_argument if not applicable.
   ReturnStencils(const SonarDescription& sonar, const SensorModelConfig& config);
