@@ -142,7 +142,7 @@ TEST(Detection, EnvelopeIsTheBruteForceMinimum) {
     double expected = 1e300;
     for (int o = 0; o < 15; ++o) expected = std::min(expected, p.band_threshold[static_cast<size_t>(o)] * std::pow(1.3, std::abs(b - o)));
     EXPECT_NEAR(p.row_threshold[static_cast<size_t>(11 * b + 5)], expected, 1e-9 * expected) << "band " << b;
-    EXPECT_NEAR(p.band_threshold[static_cast<size_t>(b)], p.band_location[static_cast<size_t>(b)] + 4.0 * p.band_scale[static_cast<size_t>(b)], 1e-12);
+    EXPECT_NEAR(p.band_threshold[static_cast<size_t>(b)], p.band_location[static_cast<size_t>(b)] + c.threshold_sigmas * p.band_scale[static_cast<size_t>(b)], 1e-12);
     if (b + 1 < 15) {  // linear between centres
       const double lo = p.row_threshold[static_cast<size_t>(11 * b + 5)], hi = p.row_threshold[static_cast<size_t>(11 * b + 16)];
       EXPECT_NEAR(p.row_threshold[static_cast<size_t>(11 * b + 9)], lo + 4.0 / 11.0 * (hi - lo), 1e-9 * (lo + hi));

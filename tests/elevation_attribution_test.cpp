@@ -140,6 +140,9 @@ TEST(ElevationAttribution, FastIntegratorMatchesReferenceOverFrames) {
   config.elevation_attribution.exponent = 2.0;
   config.model.first_return_free_log_odds = 2.0;
   config.preprocess.downsample = 1;
+  // One isolated return per beam: the default noise-floor detector's neighbour test would reject
+  // every one of them; this test is about the integrators, so the raw floor passes them all.
+  config.preprocess.detection.detector = DetectorKind::kFloor;
   map::OccupancyMapConfig mc;
   mc.voxel_size = 0.08;
   mc.block_size = 8;

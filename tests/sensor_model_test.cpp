@@ -11,9 +11,11 @@ namespace sonarmap::model {
 namespace {
 
 // Source A's model exactly: our first-return free space (on by default) switched off.
+// Source A's model exactly: no first-return free space, overlapping returns summed in log-odds.
 SensorModelConfig sourceA() {
   SensorModelConfig c;
   c.first_return_free_log_odds = 0.0;
+  c.combination = TensorCombination::kLogOddsSum;
   return c;
 }
 
@@ -302,6 +304,7 @@ TEST(Tensor, FirstReturnFreeSpaceClearsOnlyInFrontOfEachBeamsFirstReturn) {
   SensorModelConfig plain = sourceA(), freed = sourceA();
   EXPECT_EQ(SensorModelConfig{}.first_return_free_log_odds, 4.0);  // on by default (docs/experiments.md)
   freed.first_return_free_log_odds = 0.7;
+  freed.silent_beams = SilentBeams::kMaxRange;  // silent beams free throughout (the default's limit: free_space_test)
   const auto a = buildProbabilityTensor(sonar, image, plain), b = buildProbabilityTensor(sonar, image, freed);
   const ModelSigmas s = resolveSigmas(plain, sonar);
   auto cdf = [](double t) { return bsplineCdf(t); };

@@ -5,14 +5,16 @@
 namespace sonarmap::cli {
 
 void ModelOptions::addTo(CLI::App& app) {
-  app.add_option("--mode", mode, "Inverse sensor model: no_carving (default, A's choice) or carving")
+  app.add_option("--mode", mode, "Inverse sensor model: no_carving (A's choice) or carving")
+      ->default_val(mode)
       ->check(CLI::IsMember({"no_carving", "carving"}));
   app.add_option("--lambda", model.lambda, "Probability scaling λ in [0, 1]")->default_val(model.lambda);
   app.add_option("--sigma-range", model.sigma_range, "σ_r in metres (0 = one range bin)");
   app.add_option("--sigma-azimuth-deg", sigma_azimuth_deg, "σ_θ in degrees (0 = mean beam spacing)");
   app.add_option("--sigma-elevation-deg", sigma_elevation_deg, "σ_φ in degrees (0 = aperture / 6)");
   app.add_option("--levels", model.elevation_levels, "Elevation levels of the tensor")->default_val(model.elevation_levels);
-  app.add_option("--combination", combination, "Overlapping returns: log_odds_sum (default) or max")
+  app.add_option("--combination", combination, "Overlapping returns: max (one frame is one observation) or log_odds_sum (source A)")
+      ->default_val(combination)
       ->check(CLI::IsMember({"log_odds_sum", "max"}));
   app.add_option("--first-return-free", model.first_return_free_log_odds,
                  "Log-odds subtracted in front of each beam's first return (ours; 0 = source A's model)")
@@ -26,7 +28,8 @@ void ModelOptions::addTo(CLI::App& app) {
   app.add_option("--floor", preprocess.detection.floor_threshold, "floor: flooring threshold in raw units (intensities below are not returns)")
       ->default_val(preprocess.detection.floor_threshold);
   app.add_option("--downsample", preprocess.downsample, "Pooling factor k (k × k blocks)")->default_val(preprocess.downsample);
-  app.add_option("--pooling", pooling, "Pooling: percentile (default), average or max")
+  app.add_option("--pooling", pooling, "Pooling: average, percentile or max")
+      ->default_val(pooling)
       ->check(CLI::IsMember({"percentile", "average", "max"}));
   app.add_option("--percentile", preprocess.percentile, "Percentile for percentile pooling")->default_val(80.0);
 }

@@ -10,10 +10,11 @@ namespace sonarmap::cli {
 struct ModelOptions {
   model::SensorModelConfig model;
   PreprocessConfig preprocess;
-  std::string mode = "no_carving";
-  std::string combination = "log_odds_sum";
-  std::string pooling = "percentile";
-  std::string detector = toString(preprocess.detection.detector);  // the library's default
+  // The string options start at the library's defaults, so that the CLI cannot drift from them.
+  std::string mode = model::toString(model.mode);
+  std::string combination = model::toString(model.combination);
+  std::string pooling = toString(preprocess.pooling);
+  std::string detector = toString(preprocess.detection.detector);
   double sigma_azimuth_deg = 0.0;
   double sigma_elevation_deg = 0.0;
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # sonarmap detect: the mask has the input's size and only 0/255, a dataset.yaml works as --sonar, the
-# noise-floor detector keeps far fewer pixels of a 16-bit image than the default raw floor, and a
+# default noise-floor detector keeps far fewer pixels of a 16-bit image than source A's raw floor, and a
 # 16-bit image for a sensor declared 8-bit is refused (detect and map) naming the file and the depth.
 # $1 = sonarmap binary, $2 = source dir, $3 = build dir.
 set -euo pipefail
@@ -11,13 +11,14 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 
 "$SONARMAP" simulate bridge -o "$WORK/b" --frames 1 -q >/dev/null || fail "simulate failed"
 IMG="$WORK/b/images/horizontal/$(ls "$WORK/b/images/horizontal" | head -1)"
-out=$("$SONARMAP" detect "$IMG" --sonar "$WORK/b/dataset.yaml" --sensor horizontal -o "$WORK/raw.png") || fail "detect failed"
+printf 'preprocess: {detector: floor, floor_threshold: 30}\n' >"$WORK/raw.yaml"
+out=$("$SONARMAP" detect "$IMG" --sonar "$WORK/b/dataset.yaml" --sensor horizontal -c "$WORK/raw.yaml" -o "$WORK/raw.png") \
+  || fail "detect (raw floor) failed"
 echo "$out"
 # 400 range bins × 256 beams
 echo "$out" | grep -q " of 102400 pixels" || fail "mask is not 400 x 256: $out"
-printf 'preprocess: {detector: noise_floor}\n' >"$WORK/nf.yaml"
-nf=$("$SONARMAP" detect "$IMG" --sonar "$WORK/b/dataset.yaml" --sensor horizontal -c "$WORK/nf.yaml" -o "$WORK/nf.png") \
-  || fail "detect (noise floor) failed"
+nf=$("$SONARMAP" detect "$IMG" --sonar "$WORK/b/dataset.yaml" --sensor horizontal -o "$WORK/nf.png") \
+  || fail "detect (default: noise floor) failed"
 echo "$nf"
 raw_kept=$(echo "$out" | sed -E 's/.*: ([0-9]+) of.*/\1/')
 nf_kept=$(echo "$nf" | sed -E 's/.*: ([0-9]+) of.*/\1/')

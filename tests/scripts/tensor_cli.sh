@@ -44,7 +44,10 @@ def chunk(t, d): return struct.pack(">I", len(d)) + t + d + struct.pack(">I", zl
 open(path, "wb").write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 0, 0, 0, 0)) +
                        chunk(b"IDAT", zlib.compress(rows)) + chunk(b"IEND", b""))
 PY
-"$cli" tensor --sonar "$work/sonar.yaml" --image "$work/img.png" --mode carving --levels 5 --downsample 1 -o "$work/f/t.npy" >/dev/null
+# One isolated return: the default noise-floor detector's neighbour test takes it for a noise spike,
+# so the raw floor passes it.
+"$cli" tensor --sonar "$work/sonar.yaml" --image "$work/img.png" --mode carving --levels 5 --downsample 1 --detector floor \
+  -o "$work/f/t.npy" >/dev/null
 /usr/bin/python3 -c "import numpy as np,sys; a=np.load(sys.argv[1]); assert a.shape==(5,16,8) and a.min()<0<a.max()" "$work/f/t.npy"
 
 # Bad input: image size not matching the sonar.

@@ -46,18 +46,20 @@ std::string toString(DetectorKind kind);                   // "noise_floor" | "f
 DetectorKind detectorKindFromString(const std::string& s);  // throws std::invalid_argument
 
 struct DetectionConfig {
-  // Default: source A's raw floor, for now. The noise-floor detector fixes 16-bit and high-gain
-  // sonars (bridge, real Oculus) but costs the lakebed F1 target of the earlier issue (0.81 → ~0.73
-  // at 89 frames; every variant measured in docs/detection.md), so it is not the default yet.
-  DetectorKind detector = DetectorKind::kFloor;
+  // Default: the noise floor, in sigmas, so that one default holds on 8- and 16-bit sonars and any
+  // gain: source A's raw floor of 30 marked every observed voxel of the 16-bit bridge occupied and
+  // kept 69 % of the real Oculus pixels (the noise floor keeps 31 %; docs/detection.md §7).
+  DetectorKind detector = DetectorKind::kNoiseFloor;
   // kFloor: intensities below it are not returns; raw units (bit-depth dependent): 30 suits the 8-bit
   // simulated lakebed (Rayleigh noise of mean 7.7 exceeds it in ~6e-6 of the pixels); a 16-bit sonar
   // needs its own (e.g. 30·257 = 7710) or `detector: noise_floor`.
   double floor_threshold = 30.0;
   // kNoiseFloor: threshold in robust noise sigmas above the noise location (see the header comment;
-  // 4.12 ⇔ Pfa 1e-4 for Rayleigh noise). Chosen across the built-in scenarios and real data
-  // (docs/detection.md).
-  double threshold_sigmas = 4.0;
+  // 4.12 ⇔ Pfa 1e-4 for Rayleigh noise at full resolution). 3 on the default 2 × 2 AVERAGE-pooled
+  // image, whose speckle spread is halved: chosen on the lakebed and the bridge, validated on the
+  // harbour and the real Oculus pings (docs/detection.md §7; 4 lost recall, 1.05 band ratio kept
+  // 60–65 % of the Oculus pixels).
+  double threshold_sigmas = 3.0;
   // Rows per range band of the noise statistics (of the image the detector sees, i.e. after
   // pooling). 16 pooled rows × ~100–500 beams give thousands of samples per band, enough for a
   // stable 90th percentile, while gain curves barely change over them.

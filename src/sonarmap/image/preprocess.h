@@ -27,18 +27,21 @@ std::string toString(PoolingMode mode);
 PoolingMode poolingModeFromString(const std::string& s);  // "average" | "max" | "percentile"
 
 struct PreprocessConfig {
-  // What counts as a return (detection.h): source A's raw flooring (default), or thresholds in noise
-  // sigmas from each frame's own statistics (`detector: noise_floor`).
+  // What counts as a return (detection.h): thresholds in noise sigmas from each frame's own
+  // statistics (default, `detector: noise_floor`), or source A's raw flooring (`detector: floor`).
   DetectionConfig detection;
   // Order of pooling and detection. pool_then_detect: the detector sees pooled intensities, so a
   // percentile can reject speckle. detect_then_pool: detection at the sonar's own resolution, then
   // the binary result is pooled (with the percentile pooling of a mask, a block is a return when any
   // of its pixels is: it keeps the sparse speckle peaks of weak, extended echoes such as a far
-  // seabed). Measured in docs/detection.md.
-  bool detect_before_pooling = true;
-  // Pooling factor k [A 4.2]; 1 = no pooling. 2 with the 80th percentile (docs/detection.md).
+  // seabed). Default: pool, then detect (issue 9; measured in docs/detection.md §3 and §7).
+  bool detect_before_pooling = false;
+  // Pooling factor k [A 4.2]; 1 = no pooling. Default 2 × 2 AVERAGE pooling before detection: the
+  // mean of 4 speckle samples halves the noise's spread, so the detector's sigma threshold rejects
+  // speckle that a single pixel would pass (docs/detection.md §7: lakebed phantom rate 12.8 % with
+  // the percentile and sum, 6.4 % with this and the maximum combination).
   int downsample = 2;
-  PoolingMode pooling = PoolingMode::kPercentile;
+  PoolingMode pooling = PoolingMode::kAverage;
   double percentile = 80.0;      // for percentile pooling, in [0, 100] (A: 80th)
 
   void validate() const;

@@ -70,11 +70,11 @@ struct TensorIntegratorConfig {
   // detection gap with an echo behind it) then cannot flip a voxel that many frames saw occupied:
   // from the occupied clamp (+4.6) such a frame leaves it at +0.6, still above the threshold (+0.51);
   // a second one flips it. Without it, first-return free space (−4) plus ΔP (−0.3) took a clamped
-  // voxel to +0.3 in one frame. Voxels that are not occupied get the full evidence. 0 = no limit, the
-  // default for now: 4 (with silent_beams median_last_return) cost the lakebed F1 target of the
-  // earlier issue (0.805 → 0.761 at 89 frames), a limit of 2 another 0.03 at 30 frames
-  // (docs/detection.md). Dropout test with 4: tests/free_space_test.cpp.
-  double max_free_log_odds_per_frame = 0.0;
+  // voxel to +0.3 in one frame. Voxels that are not occupied get the full evidence. 0 = no limit.
+  // Default 4 (issue 9 §3: one frame cannot flip a voxel at the occupied clamp; a limit of 2 cost
+  // another 0.03 of lakebed recall at 30 frames, docs/detection.md). Dropout test:
+  // tests/free_space_test.cpp.
+  double max_free_log_odds_per_frame = 4.0;
 
   void validate() const;  // throws std::invalid_argument naming the field ("integrator.free_space_log_odds: …")
 };

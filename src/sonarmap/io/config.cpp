@@ -27,7 +27,7 @@ struct Field {
 std::vector<Field> preprocessFields(const PreprocessConfig& p) {
   return {
       {"downsample", p.downsample, "pooling factor k: k x k blocks of intensities become one, before detection [A 4.2]; 1 = no pooling"},
-      {"pooling", toString(p.pooling), "percentile | average | max; A prefers percentile pooling"},
+      {"pooling", toString(p.pooling), "average | percentile | max; average (default) halves the speckle's spread before detection; A prefers percentile"},
       {"percentile", p.percentile, "percentile of percentile pooling, in [0, 100] (A: 80th)"},
       {"detect_before_pooling", p.detect_before_pooling,
        "true: detect at the sonar's resolution, then pool the returns; false: pool the intensities, then detect (docs/detection.md)"},
@@ -53,14 +53,14 @@ std::vector<Field> modelFields(const model::SensorModelConfig& m) {
       {"sigma_azimuth_deg", m.sigma_azimuth / kDeg, "azimuth sigma, degrees; <= 0: the mean beam spacing"},
       {"sigma_elevation_deg", m.sigma_elevation / kDeg, "elevation sigma, degrees; <= 0: aperture / 6 (+-3 sigma = aperture)"},
       {"elevation_levels", m.elevation_levels, "layers of the probability tensor over the aperture (A: 11)"},
-      {"combination", model::toString(m.combination), "log_odds_sum | max: overlapping returns in one tensor cell (A: sum)"},
+      {"combination", model::toString(m.combination), "max | log_odds_sum: overlapping returns in one tensor cell (max: one frame is one observation, B; A: sum)"},
       {"probability_epsilon", m.probability_epsilon, "P is kept in [eps, 1 - eps] before log-odds (unscaled no-carving reaches 1)"},
       {"intensity_weighted", m.intensity_weighted, "true: lambda_i = lambda * min(1, I / intensity_reference) per return"},
       {"intensity_reference", m.intensity_reference, "intensity of full weight; <= 0: full scale of the sonar's bit depth"},
       {"first_return_free_log_odds", m.first_return_free_log_odds,
        "log-odds subtracted in front of each beam's first return (no echo from any elevation there; ours); 0 = source A's model"},
       {"silent_beams", model::toString(m.silent_beams),
-       "max_range | median_last_return | none: how far a beam without returns is free (median: of the other beams' last returns)"},
+       "median_last_return | max_range | none: how far a beam without returns is free (median: of the other beams' last returns; max_range: a dropout carves the FOV)"},
   };
 }
 

@@ -22,8 +22,8 @@ enum class TensorCombination { kLogOddsSum, kMax };
 // (weak targets, spreading and absorption, a dropout of the whole ping).
 enum class SilentBeams {
   kNone,              // a silent beam carves nothing
-  kMedianLastReturn,  // up to the median, over the beams with a return, of their last return
-  kMaxRange,          // up to range_max (default, as before: a dropout carves the whole FOV)
+  kMedianLastReturn,  // up to the median, over the beams with a return, of their last return (default)
+  kMaxRange,          // up to range_max (before issue 9: a dropout carves the whole FOV)
 };
 
 std::string toString(CarvingMode mode);
@@ -41,7 +41,11 @@ struct SensorModelConfig {
   double sigma_azimuth = 0.0;    // rad; default: the mean beam spacing
   double sigma_elevation = 0.0;  // rad; default: aperture/6, so the ±3σ window spans the aperture
   int elevation_levels = 11;     // tensor layers over [−aperture/2, +aperture/2] (A's example: 11)
-  TensorCombination combination = TensorCombination::kLogOddsSum;  // A Fig. 5.4
+  // Overlapping returns in one tensor cell: the maximum (default; source B's per-frame rule, one
+  // frame is one observation) or source A's log-odds sum (Fig. 5.4), which lets the many returns of
+  // one extended echo add up to certainty in a single frame. The maximum halved the lakebed phantom
+  // rate (docs/detection.md §7.2, rows A → F); both run on the stencil fast path, at the same speed.
+  TensorCombination combination = TensorCombination::kMax;
   // P is kept inside [ε, 1 − ε] before taking log-odds: unscaled no-carving reaches P = 1.
   double probability_epsilon = 1e-6;
   // Intensity-weighted returns: λ_i = λ · min(1, I / I_ref) instead of λ for every return.
@@ -60,9 +64,9 @@ struct SensorModelConfig {
   // Beams without any return: how far their silence is free space (SilentBeams). The median over the
   // beams of the frame that do return is a range at which this frame demonstrably detects; a few
   // false alarms far out do not move it, and a frame with no return at all carves nothing (dropout
-  // test in tests/free_space_test.cpp). Not the default yet: with the loss limit it cost the lakebed
-  // F1 target of the earlier issue (0.805 → 0.761 at 89 frames, docs/detection.md).
-  SilentBeams silent_beams = SilentBeams::kMaxRange;
+  // test in tests/free_space_test.cpp). Default (issue 9 §3): kMaxRange carves a whole dropout
+  // ping's field of view free.
+  SilentBeams silent_beams = SilentBeams::kMedianLastReturn;
 
   void validate() const;  // throws std::invalid_argument naming the field
 };
