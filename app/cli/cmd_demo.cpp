@@ -18,9 +18,9 @@ namespace {
 
 struct DemoCommand {
   std::string output = "sonarmap_demo";
-  // The lakebed until issue 9's defaults land: at today's defaults the bridge's 16-bit images mark
-  // its whole field of view occupied (200 M voxels at 0.1 m), and the demo would take an hour and
-  // tens of GB. `--scenario bridge` runs it anyway.
+  // The lakebed: the bridge at its 0.1 m default voxels is 200 M observed voxels (a 60 m range), and
+  // although the defaults no longer mark them occupied (7.5 % are), mapping it takes 2 min and 5.9 GB
+  // and `evaluate` on it did not finish in 19 min (docs/report.md). `--scenario bridge` runs it anyway.
   std::string scenario = "lakebed";
   int frames = 30;  // 0 = the scenario's
   bool quiet = false;
@@ -86,7 +86,7 @@ const bool registered = registerCommand(
     [](CLI::App& sub) -> std::function<int()> {
       auto c = std::make_shared<DemoCommand>();
       sub.add_option("-o,--output", c->output, "Output folder (dataset/, map/, report.html)");
-      sub.add_option("--scenario", c->scenario, "Built-in scenario or scenario YAML (lakebed; bridge once issue 9's defaults land)");
+      sub.add_option("--scenario", c->scenario, "Built-in scenario or scenario YAML (lakebed; bridge: minutes and ~6 GB at 0.1 m, docs/report.md)");
       sub.add_option("--frames", c->frames, "Frames to simulate (0 = the scenario's own count)")->check(CLI::NonNegativeNumber);
       sub.add_flag("-q,--quiet", c->quiet, "Only the final line");
       return [c] { return run(*c); };
