@@ -25,7 +25,8 @@ PACKAGES=(
   libvisualization-msgs-dev libstd-srvs-dev libdiagnostic-msgs-dev ros-core
   python3-genmsg python3-gencpp               # gencpp: C++ headers of ros/msg (marine_acoustic_msgs)
   python3-std-srvs python3-diagnostic-msgs    # rosservice call ~stats/~save_map and rostopic echo /diagnostics in the roscore tests
-  python3-sensor-msgs python3-visualization-msgs  # rostopic hz on the map topics in ros/bench/node_latency.sh
+  python3-sensor-msgs python3-visualization-msgs  # rostopic hz on the map topics in ros/bench/node_latency.sh; rostopic echo ~esdf_slice
+  python3-nav-msgs                            # rosservice call ~plan (nav_msgs/GetPlan) in ros.script.node_esdf_plan
 )
 
 missing=()

@@ -15,6 +15,9 @@
   <arg name="vehicle_frame" default="base_link"/>
   <arg name="mounting_from_tf" default="false"/>
   <arg name="map_path" default="$(env HOME)/sonarmap_map.vdb"/>
+  <arg name="esdf_enabled" default="false" doc="keep the ESDF after every frame: ~esdf_slice and the ~plan service"/>
+  <arg name="esdf_slice_z" default="0.0" doc="height of ~esdf_slice (world, m)"/>
+  <arg name="plan_radius" default="0.5" doc="the vehicle's radius for ~plan (m)"/>
 
   <node pkg="sonarmap" type="sonarmap_node" name="sonarmap_node" output="screen" required="true">
     <param name="config_file" value="$(arg config_file)"/>
@@ -28,5 +31,8 @@
     <param name="vehicle_frame" value="$(arg vehicle_frame)"/>
     <param name="mounting_from_tf" value="$(arg mounting_from_tf)"/>
     <param name="map_path" value="$(arg map_path)"/>
+    <param name="esdf_enabled" value="$(arg esdf_enabled)"/>
+    <param name="esdf_slice_z_m" value="$(arg esdf_slice_z)"/>
+    <param name="plan/radius_m" value="$(arg plan_radius)"/>
   </node>
 </launch>

@@ -1,10 +1,12 @@
 #pragma once
-// The node's view of the streaming Mapper (engine/mapper.h) and of the mapping config parser, behind
-// a header that is valid C++17: ROS 1's message headers compile only as C++17, while the engine and
-// io headers use C++20. mapper_facade.cpp is the one node file built as C++20.
+// The node's view of the streaming Mapper (engine/mapper.h), of the mapping config parser, and of the
+// map's uses (the incremental ESDF, esdf/esdf_map.h, and the planner, plan/planner.h), behind a header
+// that is valid C++17: ROS 1's message headers compile only as C++17, while the engine and io headers
+// use C++20. mapper_facade.cpp is the one node file built as C++20.
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -36,11 +38,35 @@ struct EngineStats {
   std::size_t resident_blocks = 0, stored_blocks = 0;
 };
 
+// One voxel of a horizontal ESDF slice: its centre (world, m) and signed distance (m).
+struct SlicePoint {
+  float x = 0, y = 0, z = 0, distance = 0;
+};
+
+// What plan() found: the planner's report (plan/planner.h). success = false with a message for an
+// unusable start, goal or radius, for no path, and when the node keeps no ESDF.
+struct PlanReply {
+  bool success = false;
+  std::string message;
+  std::vector<Vec3> path;  // waypoints, start first (world, m)
+  double length_m = 0, straight_line_m = 0, clearance_min_m = 0, clearance_mean_m = 0, planning_time_s = 0;
+  std::uint64_t expanded = 0;
+};
+
+// track.csv (x,y,z per line, as `sonarmap map` writes beside its map; io/esdf_file.h), atomically;
+// errors name the file.
+void writeTrackFile(const std::vector<Vec3>& track, const std::string& path);
+std::vector<Vec3> readTrackFile(const std::string& path);
+
 class MapperFacade {
  public:
   // `config_yaml`: a mapping config document (the names of `sonarmap config --defaults`); `context`
   // names its source in errors. Throws std::invalid_argument for a bad config or sensors.
-  MapperFacade(const std::string& config_yaml, const std::string& context, std::vector<SonarDescription> sensors);
+  // `keep_esdf`: after each applied frame, update an ESDF (the config's esdf section) over the map the
+  // frame changed, as `sonarmap map --esdf` does: fusion shared_map only (per-sensor layers have no
+  // single live map; hasEsdf() is then false).
+  MapperFacade(const std::string& config_yaml, const std::string& context, std::vector<SonarDescription> sensors,
+               bool keep_esdf = false);
   ~MapperFacade();
   MapperFacade(const MapperFacade&) = delete;
   MapperFacade& operator=(const MapperFacade&) = delete;
@@ -56,11 +82,32 @@ class MapperFacade {
   std::vector<map::Index3> takeChangedBlocks();
   map::OccupancyMap snapshot(bool include_stored) const;
   map::OccupancyMap snapshotBlocks(const std::vector<map::Index3>& blocks) const;
-  void resetMap(map::OccupancyMap map);
+  // resetMap rebuilds the ESDF over the new map (batch, once) with `track` as the vehicle's track;
+  // clearMap empties the ESDF and the track too.
+  void resetMap(map::OccupancyMap map, const std::vector<Vec3>& track = {});
   void clearMap();
 
+  // The vehicle's position at every applied frame (consecutive repeats dropped), as `sonarmap map`
+  // writes to track.csv.
+  std::vector<Vec3> track() const;
+
+  bool hasEsdf() const { return esdf_ != nullptr; }
+  // The ESDF's voxels in the layer containing height z (m): every allocated ESDF block crossing it.
+  // Empty without an ESDF or before the first frame.
+  std::vector<SlicePoint> esdfSlice(double z) const;
+  // The planner (A* + shortcut smoothing) from start to goal through the current ESDF for a sphere of
+  // `radius` + `margin` (m). Integration waits while it runs (it reads the live map and the ESDF).
+  PlanReply plan(const Vec3& start, const Vec3& goal, double radius, double margin) const;
+
  private:
+  struct Esdf;  // the field and its track, defined in the C++20 file
+  void onFrame(std::size_t sensor, const Pose& world_from_robot, const std::vector<map::Index3>& changed);
+
   std::unique_ptr<engine::Mapper> mapper_;
+  mutable std::mutex track_mutex_;
+  std::vector<Vec3> track_;
+  // Guarded by esdf_->mutex (taken inside the Mapper's shared map lock, never the other way round).
+  std::unique_ptr<Esdf> esdf_;
 };
 
 }  // namespace sonarmap::ros1

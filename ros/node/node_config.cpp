@@ -3,6 +3,7 @@
 #include <xmlrpcpp/XmlRpcValue.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <stdexcept>
 
 #include "sonarmap/io/sonar_yaml.h"
@@ -63,7 +64,7 @@ NodeConfig loadNodeConfig(const ros::NodeHandle& nh) {
     }
     if (mapping.IsNull()) mapping = YAML::Node(YAML::NodeType::Map);
   }
-  for (const char* section : {"preprocess", "model", "integrator", "map", "navigation", "fusion", "mapper", "sensors"}) {
+  for (const char* section : {"preprocess", "model", "integrator", "map", "navigation", "fusion", "mapper", "esdf", "sensors"}) {
     XmlRpc::XmlRpcValue v;
     if (nh.getParam(section, v)) {
       YAML::Node over(YAML::NodeType::Map);
@@ -118,6 +119,15 @@ NodeConfig loadNodeConfig(const ros::NodeHandle& nh) {
   if (!(c.diagnostics_period_s > 0)) throw std::invalid_argument("~diagnostics_period_s: must be > 0");
   if (c.full_cloud_period_s < 0) throw std::invalid_argument("~full_cloud_period_s: must be ≥ 0");
   if (c.subscriber_queue < 1) throw std::invalid_argument("~subscriber_queue: must be ≥ 1");
+  c.esdf_enabled = param<bool>(nh, "esdf_enabled", c.esdf_enabled);
+  c.esdf_slice_z_m = param<double>(nh, "esdf_slice_z_m", c.esdf_slice_z_m);
+  c.esdf_slice_period_s = param<double>(nh, "esdf_slice_period_s", c.esdf_slice_period_s);
+  c.plan_radius_m = param<double>(nh, "plan/radius_m", c.plan_radius_m);
+  c.plan_margin_m = param<double>(nh, "plan/margin_m", c.plan_margin_m);
+  if (!(c.esdf_slice_period_s > 0)) throw std::invalid_argument("~esdf_slice_period_s: must be > 0");
+  if (!std::isfinite(c.esdf_slice_z_m)) throw std::invalid_argument("~esdf_slice_z_m: must be finite");
+  if (!(c.plan_radius_m > 0) || !std::isfinite(c.plan_radius_m)) throw std::invalid_argument("~plan/radius_m: must be > 0");
+  if (!(c.plan_margin_m >= 0) || !std::isfinite(c.plan_margin_m)) throw std::invalid_argument("~plan/margin_m: must be ≥ 0");
   return c;
 }
 

@@ -14,6 +14,11 @@
 //   ~diagnostics_period_s 1.0  /diagnostics
 //   ~map_path             sonarmap_map.vdb  file of ~save_map / ~load_map
 //   ~subscriber_queue     10   ROS transport queue per image topic (the Mapper's queue is mapper.queue_capacity)
+//   ~esdf_enabled         false  keep the ESDF (the config's esdf section) after every frame: ~esdf_slice, ~plan
+//   ~esdf_slice_z_m       0    height of the ~esdf_slice cloud (world, m)
+//   ~esdf_slice_period_s  1.0  ~esdf_slice is published this often while someone subscribes
+//   ~plan/radius_m        0.5  the vehicle's radius R for ~plan (plan.radius_m)
+//   ~plan/margin_m        0.2  added to R for validity (plan.margin_m)
 #include <ros/node_handle.h>
 
 #include <string>
@@ -50,6 +55,11 @@ struct NodeConfig {
   double diagnostics_period_s = 1.0;
   std::string map_path = "sonarmap_map.vdb";
   int subscriber_queue = 10;
+  bool esdf_enabled = false;
+  double esdf_slice_z_m = 0.0;
+  double esdf_slice_period_s = 1.0;
+  double plan_radius_m = 0.5;  // plan::PlannerConfig's defaults (a REMUS-class vehicle; ≥ one voxel diagonal)
+  double plan_margin_m = 0.2;
 };
 
 // Reads the private parameters of `private_nh`; throws std::invalid_argument naming the parameter.

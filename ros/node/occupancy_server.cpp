@@ -5,7 +5,9 @@
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <filesystem>
 #include <nlohmann/json.hpp>
+#include <sensor_msgs/point_cloud2_iterator.h>
 #include <sstream>
 
 #include "sonarmap/io/map_file.h"
@@ -38,12 +40,39 @@ void mountingsFromTf(NodeConfig& c, ros::NodeHandle& nh) {
   }
 }
 
+// `sonarmap map` writes the vehicle track beside its map, where `sonarmap esdf` and `plan` look for it.
+std::string trackPathBeside(const std::string& map_path) {
+  const std::filesystem::path dir = std::filesystem::path(map_path).parent_path();
+  return (dir.empty() ? std::filesystem::path("track.csv") : dir / "track.csv").string();
+}
+
+sensor_msgs::PointCloud2 sliceCloud(const std::vector<SlicePoint>& points, const std::string& frame_id, const ros::Time& stamp) {
+  sensor_msgs::PointCloud2 cloud;
+  cloud.header.frame_id = frame_id;
+  cloud.header.stamp = stamp;
+  sensor_msgs::PointCloud2Modifier modifier(cloud);
+  modifier.setPointCloud2Fields(4, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z", 1,
+                                sensor_msgs::PointField::FLOAT32, "distance", 1, sensor_msgs::PointField::FLOAT32);
+  modifier.resize(points.size());
+  cloud.height = 1;
+  cloud.width = static_cast<std::uint32_t>(points.size());
+  cloud.is_dense = true;
+  sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z"), d(cloud, "distance");
+  for (const SlicePoint& q : points) {
+    *x = q.x, *y = q.y, *z = q.z, *d = q.distance;
+    ++x, ++y, ++z, ++d;
+  }
+  return cloud;
+}
+
 }  // namespace
 
 OccupancyServer::OccupancyServer(ros::NodeHandle nh, ros::NodeHandle private_nh, NodeConfig config)
     : config_(std::move(config)), nh_(nh), pnh_(private_nh), tf_buffer_(ros::Duration(30.0)) {
   if (config_.mounting_from_tf) mountingsFromTf(config_, nh_);
-  mapper_ = std::make_unique<MapperFacade>(config_.mapping_yaml, config_.mapping_context, sensorsOf(config_));
+  mapper_ = std::make_unique<MapperFacade>(config_.mapping_yaml, config_.mapping_context, sensorsOf(config_), config_.esdf_enabled);
+  if (config_.esdf_enabled && !mapper_->hasEsdf())
+    ROS_WARN("~esdf_enabled: the ESDF needs fusion.mode shared_map; ~esdf_slice and ~plan are off");
   sensors_.resize(config_.sonars.size());
 
   // Output side first, so that nothing published by the input is missed.
@@ -58,6 +87,12 @@ OccupancyServer::OccupancyServer(ros::NodeHandle nh, ros::NodeHandle private_nh,
   load_srv_ = out.advertiseService("load_map", &OccupancyServer::loadMap, this);
   clear_srv_ = out.advertiseService("clear_map", &OccupancyServer::clearMap, this);
   stats_srv_ = out.advertiseService("stats", &OccupancyServer::stats, this);
+  if (mapper_->hasEsdf()) {
+    esdf_slice_pub_ = out.advertise<sensor_msgs::PointCloud2>("esdf_slice", 1);
+    path_pub_ = out.advertise<nav_msgs::Path>("path", 1, true);
+    plan_srv_ = out.advertiseService("plan", &OccupancyServer::planPath, this);
+    esdf_timer_ = out.createTimer(ros::Duration(config_.esdf_slice_period_s), &OccupancyServer::publishEsdfSlice, this);
+  }
   publish_timer_ = out.createTimer(ros::Duration(config_.publish_period_s), &OccupancyServer::publish, this);
   diagnostics_timer_ = out.createTimer(ros::Duration(config_.diagnostics_period_s), &OccupancyServer::publishDiagnostics, this);
   output_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &output_queue_);
@@ -104,6 +139,7 @@ OccupancyServer::~OccupancyServer() {
   output_spinner_->stop();
   publish_timer_.stop();
   diagnostics_timer_.stop();
+  esdf_timer_.stop();
 }
 
 void OccupancyServer::report(InputProblem problem, const std::string& detail, std::uint64_t n) {
@@ -300,6 +336,19 @@ std::string OccupancyServer::statsJson() const {
   j["update_blocks_mean"] = published_updates_ ? static_cast<double>(updated_blocks_) / static_cast<double>(published_updates_) : 0.0;
   j["full_publish_mean_s"] = full_timing_.mean();
   j["full_publish_max_s"] = full_timing_.max_s;
+  j["esdf"] = mapper_->hasEsdf();
+  j["esdf_slices"] = esdf_slices_;
+  j["plans"] = plans_;
+  if (plans_ > 0) {
+    nlohmann::json path = nlohmann::json::array();
+    for (const Vec3& p : last_plan_.path) path.push_back({p.x(), p.y(), p.z()});
+    j["last_plan"] = {{"success", last_plan_.success},           {"message", last_plan_.message},
+                      {"path_length_m", last_plan_.length_m},    {"straight_line_length_m", last_plan_.straight_line_m},
+                      {"clearance_min_m", last_plan_.clearance_min_m}, {"clearance_mean_m", last_plan_.clearance_mean_m},
+                      {"planning_time_s", last_plan_.planning_time_s}, {"expanded", last_plan_.expanded},
+                      {"radius_m", config_.plan_radius_m},       {"margin_m", config_.plan_margin_m},
+                      {"waypoints", path}};
+  }
   {
     const std::lock_guard lock(sensor_mutex_);
     for (std::size_t k = 0; k < s.sensors.size(); ++k) {
@@ -375,10 +424,13 @@ bool OccupancyServer::saveMap(std_srvs::Trigger::Request&, std_srvs::Trigger::Re
   const std::string path = pnh_.param("map_path", config_.map_path);
   try {
     const map::OccupancyMap map = mapper_->snapshot(true);
+    const std::vector<Vec3> track = mapper_->track();
     io::saveMap(map, path);
+    writeTrackFile(track, trackPathBeside(path));
     const io::MapSummary summary = io::summarizeMap(map);
     res.success = true;
-    res.message = "saved " + std::to_string(summary.observed) + " observed voxels (" + std::to_string(summary.blocks) + " blocks) to " + path;
+    res.message = "saved " + std::to_string(summary.observed) + " observed voxels (" + std::to_string(summary.blocks) + " blocks) to " + path +
+                  ", the track (" + std::to_string(track.size()) + " positions) to " + trackPathBeside(path);
   } catch (const std::exception& e) {
     res.success = false;
     res.message = path + ": " + e.what();
@@ -392,7 +444,10 @@ bool OccupancyServer::loadMap(std_srvs::Trigger::Request&, std_srvs::Trigger::Re
   try {
     map::OccupancyMap map = io::loadMap(path);
     const io::MapSummary summary = io::summarizeMap(map);
-    mapper_->resetMap(std::move(map));
+    // The track beside the map (if any) is free space for the ESDF, as for `sonarmap plan MAP`.
+    const std::string track_path = trackPathBeside(path);
+    const std::vector<Vec3> track = std::filesystem::exists(track_path) ? readTrackFile(track_path) : std::vector<Vec3>{};
+    mapper_->resetMap(std::move(map), track);
     full_resend_ = true;
     res.success = true;
     res.message = "loaded " + std::to_string(summary.observed) + " observed voxels (" + std::to_string(summary.blocks) + " blocks) from " + path;
@@ -409,6 +464,45 @@ bool OccupancyServer::clearMap(std_srvs::Trigger::Request&, std_srvs::Trigger::R
   full_resend_ = true;
   res.success = true;
   res.message = "map cleared";
+  return true;
+}
+
+void OccupancyServer::publishEsdfSlice(const ros::TimerEvent&) {
+  if (esdf_slice_pub_.getNumSubscribers() == 0) return;
+  const std::vector<SlicePoint> points = mapper_->esdfSlice(config_.esdf_slice_z_m);
+  if (points.empty()) return;
+  esdf_slice_pub_.publish(sliceCloud(points, config_.world_frame, ros::Time::now()));
+  ++esdf_slices_;
+}
+
+bool OccupancyServer::planPath(nav_msgs::GetPlan::Request& req, nav_msgs::GetPlan::Response& res) {
+  auto position = [](const geometry_msgs::PoseStamped& p) { return Vec3(p.pose.position.x, p.pose.position.y, p.pose.position.z); };
+  for (const auto* end : {&req.start, &req.goal})
+    if (!end->header.frame_id.empty() && end->header.frame_id != config_.world_frame) {
+      last_plan_ = PlanReply{};
+      last_plan_.message = "start and goal must be in " + config_.world_frame + ", not '" + end->header.frame_id + "'";
+      ++plans_;
+      ROS_WARN("~plan: %s", last_plan_.message.c_str());
+      return true;
+    }
+  last_plan_ = mapper_->plan(position(req.start), position(req.goal), config_.plan_radius_m, config_.plan_margin_m);
+  ++plans_;
+  res.plan.header.frame_id = config_.world_frame;
+  res.plan.header.stamp = ros::Time::now();
+  for (const Vec3& p : last_plan_.path) {
+    geometry_msgs::PoseStamped pose;
+    pose.header = res.plan.header;
+    pose.pose.position.x = p.x(), pose.pose.position.y = p.y(), pose.pose.position.z = p.z();
+    pose.pose.orientation.w = 1.0;
+    res.plan.poses.push_back(pose);
+  }
+  if (last_plan_.success) {
+    path_pub_.publish(res.plan);
+    ROS_INFO("~plan: %zu waypoints, %.2f m (straight %.2f m), clearance min %.2f m, %.3f s", last_plan_.path.size(), last_plan_.length_m,
+             last_plan_.straight_line_m, last_plan_.clearance_min_m, last_plan_.planning_time_s);
+  } else {
+    ROS_WARN("~plan: no path: %s", last_plan_.message.c_str());
+  }
   return true;
 }
 

@@ -4,6 +4,7 @@
 // integration runs on the Mapper's threads; publishing, diagnostics and services run on a second ROS
 // callback queue, so a slow subscriber or a full resend never stalls the input. See ros/README.md.
 #include <marine_acoustic_msgs/ProjectedSonarImage.h>
+#include <nav_msgs/GetPlan.h>
 #include <nav_msgs/Odometry.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <ros/callback_queue.h>
@@ -67,6 +68,11 @@ class OccupancyServer {
   bool loadMap(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
   bool clearMap(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
   bool stats(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res);
+  // The ESDF's horizontal slice at ~esdf_slice_z_m as a PointCloud2 (x, y, z, distance).
+  void publishEsdfSlice(const ros::TimerEvent&);
+  // nav_msgs/GetPlan: the planner from start to goal (positions, world frame) for ~plan/radius_m; an
+  // empty plan when there is none (the reason is logged and in ~stats' last_plan). Also on ~path.
+  bool planPath(nav_msgs::GetPlan::Request& req, nav_msgs::GetPlan::Response& res);
 
   NodeConfig config_;
   ros::NodeHandle nh_, pnh_;
@@ -83,9 +89,11 @@ class OccupancyServer {
   // Output side (its own callback queue and thread).
   ros::CallbackQueue output_queue_;
   std::unique_ptr<ros::AsyncSpinner> output_spinner_;
-  ros::Publisher cloud_pub_, cloud_updates_pub_, markers_pub_, diagnostics_pub_;
-  ros::Timer publish_timer_, diagnostics_timer_;
-  ros::ServiceServer save_srv_, load_srv_, clear_srv_, stats_srv_;
+  ros::Publisher cloud_pub_, cloud_updates_pub_, markers_pub_, diagnostics_pub_, esdf_slice_pub_, path_pub_;
+  ros::Timer publish_timer_, diagnostics_timer_, esdf_timer_;
+  ros::ServiceServer save_srv_, load_srv_, clear_srv_, stats_srv_, plan_srv_;
+  PlanReply last_plan_;  // the last ~plan call's report (output queue only)
+  std::uint64_t plans_ = 0, esdf_slices_ = 0;
   std::atomic<bool> full_resend_{true};
   ros::Time last_full_cloud_;
   ClassMarkers markers_;

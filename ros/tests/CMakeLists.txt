@@ -20,13 +20,16 @@ foreach(script IN LISTS ros_script_tests)
   set_tests_properties(ros.script.${name} PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
 endforeach()
 
-# Helpers of the shell tests: exact map comparison, and the overload / bad-input publisher.
+# Helpers of the shell tests: exact map comparison, ESDF file lookups, and the overload / bad-input
+# publisher.
 add_executable(sonarmap_map_equal tools/map_equal.cpp)
 target_link_libraries(sonarmap_map_equal PRIVATE sonarmap::io)
+add_executable(sonarmap_esdf_lookup tools/esdf_lookup.cpp)
+target_link_libraries(sonarmap_esdf_lookup PRIVATE sonarmap::io)
 add_executable(sonarmap_ros_flood tools/flood_publisher.cpp)
 target_link_libraries(sonarmap_ros_flood PRIVATE sonarmap_ros)
 set_target_properties(sonarmap_ros_flood PROPERTIES CXX_STANDARD ${SONARMAP_ROS_CXX_STANDARD})
-foreach(tool sonarmap_map_equal sonarmap_ros_flood)
+foreach(tool sonarmap_map_equal sonarmap_esdf_lookup sonarmap_ros_flood)
   set_target_properties(${tool} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
   sonarmap_target_defaults(${tool})
 endforeach()
