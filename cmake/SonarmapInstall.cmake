@@ -8,7 +8,8 @@ install(TARGETS sonarmap_core sonarmap_engine sonarmap_io sonarmap_eval sonarmap
         RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS sonarmap_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/src/sonarmap DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-        FILES_MATCHING PATTERN "*.h")
+        FILES_MATCHING PATTERN "*.h"
+        PATTERN "detail" EXCLUDE)  # internal headers (parser types: io/detail/yaml_fields.h, …)
 install(EXPORT sonarmapTargets NAMESPACE sonarmap:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/sonarmap)
 configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/sonarmapConfig.cmake.in
                               ${PROJECT_BINARY_DIR}/sonarmapConfig.cmake

@@ -6,7 +6,7 @@
 #include <fstream>
 
 #include "sonarmap/io/config.h"
-#include "sonarmap/io/yaml_fields.h"
+#include "sonarmap/io/yaml_error.h"
 
 namespace sonarmap {
 namespace {

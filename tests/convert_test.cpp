@@ -1,5 +1,6 @@
 // Recording → SPEC §8 dataset directory (io/convert_dataset.h).
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <filesystem>
 #include <fstream>
@@ -10,7 +11,6 @@
 #include "sonarmap/io/oculus_reader.h"
 #include "sonarmap/io/png_image.h"
 #include "sonarmap/io/sonar_yaml.h"
-#include "sonarmap/io/yaml_fields.h"
 #include "test_data.h"
 
 namespace sonarmap::io {
@@ -40,11 +40,11 @@ TEST(Convert, OculusToDatasetWithStaticPose) {
   EXPECT_EQ(r.frames, 3u);
   EXPECT_TRUE(r.static_pose);
   ASSERT_EQ(r.sensor_ids, std::vector<std::string>{"oculus"});
-  const YAML::Node root = loadYamlFile((out / "dataset.yaml").string());
+  const YAML::Node root = YAML::LoadFile((out / "dataset.yaml").string());
   EXPECT_EQ(root["format"].as<std::string>(), "sonarmap-dataset/1");
   EXPECT_EQ(root["world_frame"].as<std::string>(), "ENU");
   EXPECT_NE(slurp(out / "dataset.yaml").find("STATIC IDENTITY"), std::string::npos);
-  const SonarDescription s = parseSonar(root["sensors"][0], "dataset.yaml: sensors[0]");
+  const SonarDescription s = loadSonarsFile((out / "dataset.yaml").string()).at(0);
   const auto frames = readOculusFile(kOculus);
   EXPECT_EQ(s.beams, 256);
   EXPECT_EQ(s.range_bins, 703);

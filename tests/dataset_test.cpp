@@ -7,7 +7,7 @@
 #include "sonarmap/geometry/pose_record.h"
 #include "sonarmap/io/dataset.h"
 #include "sonarmap/io/sonar_yaml.h"
-#include "sonarmap/io/yaml_fields.h"
+#include "sonarmap/io/yaml_error.h"
 
 namespace sonarmap::io {
 namespace {
@@ -118,6 +118,44 @@ TEST(SonarYaml, ValidationErrorsNameFieldAndLine) {
   EXPECT_THROW(loadSonarFile((dir.path / "s.yaml").string()), YamlError);
   dir.write("s.yaml", "id: h\nbeams: [3\n");
   EXPECT_THROW(loadSonarFile((dir.path / "s.yaml").string()), YamlError);
+}
+
+// The text and file interface (sonar_yaml.h exposes no parser types): an entry printed as text reads
+// back to the same sensor; a dataset.yaml gives its sensors list; errors name the context and line.
+TEST(SonarYaml, TextRoundTripAndSensorLists) {
+  TempDir dir;
+  const Dataset d = sampleDataset(dir.path.string());
+  for (const SonarDescription& s : d.sensors) {
+    const SonarDescription back = parseSonarYaml(sonarToYamlText(s), "<text>");
+    EXPECT_EQ(back.id, s.id);
+    EXPECT_EQ(back.beams, s.beams);
+    EXPECT_EQ(back.range_bins, s.range_bins);
+    ASSERT_EQ(back.bearings.size(), s.bearings.size());
+    for (std::size_t i = 0; i < s.bearings.size(); ++i) EXPECT_NEAR(back.bearings[i], s.bearings[i], 1e-12);
+    EXPECT_TRUE(back.mounting.position().isApprox(s.mounting.position(), 1e-12));
+    EXPECT_LT(back.mounting.rotation().angularDistance(s.mounting.rotation()), 1e-12);  // through degrees: not bit for bit
+  }
+  writeDatasetIndex(d);
+  const std::vector<SonarDescription> listed = loadSonarsFile((dir.path / "dataset.yaml").string());
+  ASSERT_EQ(listed.size(), 2u);
+  EXPECT_EQ(listed[1].id, "vertical");
+  EXPECT_EQ(sonarToYamlText(listed[1]), sonarToYamlText(parseSonarYaml(sonarToYamlText(d.sensors[1]), "<text>")));  // same reader
+  dir.write("one.yaml", sonarToYamlText(d.sensors[0]));
+  ASSERT_EQ(loadSonarsFile((dir.path / "one.yaml").string()).size(), 1u);
+  try {
+    parseSonarYaml("id: h\nbeams: [3\n", "my sonar");
+    FAIL() << "no error for a YAML syntax error";
+  } catch (const YamlError& e) {
+    EXPECT_NE(std::string(e.what()).find("my sonar: line "), std::string::npos) << e.what();
+  }
+  dir.write("list.yaml", "sensors:\n  - {id: a, beams: 2}\n");
+  try {
+    loadSonarsFile((dir.path / "list.yaml").string());
+    FAIL() << "an incomplete entry was accepted";
+  } catch (const YamlError& e) {
+    EXPECT_NE(std::string(e.what()).find("sensors[0]"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find(".range_bins (line 2): missing"), std::string::npos) << e.what();  // a required key
+  }
 }
 
 TEST(PoseRecord, InterpolatesAndRejectsGapsAndOutside) {

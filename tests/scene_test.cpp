@@ -9,7 +9,7 @@
 #include <random>
 #include <unistd.h>
 
-#include "sonarmap/io/yaml_fields.h"
+#include "sonarmap/io/yaml_error.h"
 #include "sonarmap/sim/scene.h"
 #include "sonarmap/sim/scene_yaml.h"
 

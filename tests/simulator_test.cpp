@@ -11,7 +11,7 @@
 
 #include "sonarmap/io/dataset.h"
 #include "sonarmap/io/png_image.h"
-#include "sonarmap/io/yaml_fields.h"
+#include "sonarmap/io/yaml_error.h"
 #include "sonarmap/sim/example_image.h"
 #include "sonarmap/sim/random.h"
 #include "sonarmap/sim/scenario.h"

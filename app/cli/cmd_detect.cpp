@@ -10,7 +10,6 @@
 #include "sonarmap/io/config.h"
 #include "sonarmap/io/png_image.h"
 #include "sonarmap/io/sonar_yaml.h"
-#include "sonarmap/io/yaml_fields.h"
 
 namespace sonarmap::cli {
 namespace {
@@ -21,12 +20,7 @@ struct DetectCommand {
 
 // A sensor file, or a dataset.yaml (its sensors list; --sensor picks one when there are several).
 SonarDescription loadSensor(const DetectCommand& c) {
-  const YAML::Node root = io::loadYamlFile(c.sonar_path);
-  if (!root.IsMap() || !root["sensors"]) return io::parseSonar(root, c.sonar_path);
-  const YAML::Node sensors = root["sensors"];
-  std::vector<SonarDescription> all;
-  for (size_t i = 0; i < sensors.size(); ++i)
-    all.push_back(io::parseSonar(sensors[i], c.sonar_path + ": sensors[" + std::to_string(i) + "]"));
+  const std::vector<SonarDescription> all = io::loadSonarsFile(c.sonar_path);
   for (const auto& s : all)
     if (s.id == c.sensor_id || (c.sensor_id.empty() && all.size() == 1)) return s;
   std::string ids;

@@ -1,7 +1,5 @@
 // sonarmap.io: the dataset format (SPEC §8), the mapping config, PNG images and sonar files, and the
 // `sonarmap map` pipeline (run_mapping, write_mapping_outputs).
-#include <yaml-cpp/yaml.h>
-
 #include "bindings.h"
 #include "sonarmap/io/config.h"
 #include "sonarmap/io/dataset.h"
@@ -98,11 +96,7 @@ model, integrator, map, navigation and fusion, with optional per-sensor override
         [](const std::string& path, const py::array& image, int bit_depth) { io::writeGreyPng(path, imageFromArray(image), bit_depth); },
         py::arg("path"), py::arg("image"), py::arg("bit_depth") = 8, "Writes a grey PNG atomically (values rounded and clamped to the bit depth).");
   m.def("load_sonar", &io::loadSonarFile, py::arg("path"), "A YAML file holding one sensor entry of the dataset schema.");
-  m.def("sonar_to_yaml", [](const SonarDescription& s) {
-    YAML::Emitter e;
-    e << io::sonarToYaml(s);
-    return std::string(e.c_str());
-  }, py::arg("sonar"), "The sensor entry of the dataset schema, as YAML text.");
+  m.def("sonar_to_yaml", &io::sonarToYamlText, py::arg("sonar"), "The sensor entry of the dataset schema, as YAML text.");
 
   py::class_<io::FrameRecord>(m, "FrameRecord", "One integrated frame of a run: time, sensor, image, read time and stage stats.")
       .def_readonly("time", &io::FrameRecord::time)

@@ -54,9 +54,7 @@ io::Dataset simulate(const std::string& scenario, int frames, const fs::path& di
 }
 
 std::string writeSonarYaml(const SonarDescription& s, const fs::path& path) {
-  YAML::Emitter e;
-  e << io::sonarToYaml(s);
-  std::ofstream(path) << e.c_str() << "\n";
+  std::ofstream(path) << io::sonarToYamlText(s) << "\n";
   return path.string();
 }
 
@@ -66,10 +64,7 @@ constexpr double kStampTolerance = 0.6e-9;
 void expectSameDataset(const io::Dataset& a, const io::Dataset& b) {
   ASSERT_EQ(a.sensors.size(), b.sensors.size());
   for (std::size_t i = 0; i < a.sensors.size(); ++i) {
-    YAML::Emitter ea, eb;
-    ea << io::sonarToYaml(a.sensors[i]);
-    eb << io::sonarToYaml(b.sensors[i]);
-    EXPECT_EQ(std::string(ea.c_str()), std::string(eb.c_str())) << a.sensors[i].id;
+    EXPECT_EQ(io::sonarToYamlText(a.sensors[i]), io::sonarToYamlText(b.sensors[i])) << a.sensors[i].id;
   }
   EXPECT_EQ(a.world_frame, b.world_frame);
   const auto& pa = a.poses.samples();

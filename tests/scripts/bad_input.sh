@@ -99,6 +99,8 @@ fresh; set_line "$DS/poses.csv" 3 "1,nan,0,1,1,0,0,0"; expect pose_nan 1 "poses.
 fresh; set_line "$DS/poses.csv" 3 "1,0.1,0,inf,1,0,0,0"; expect pose_inf 1 "poses.csv: line 3: column 'z'" "finite" -- map_ds
 fresh; sed -i 's/range_max_m: 5.0/range_max_m: .inf/' "$DS/dataset.yaml"
 expect yaml_inf 1 "dataset.yaml" "range_max_m" "finite" -- map_ds
+fresh; sed -i '/range_bins: 20/d' "$DS/dataset.yaml"
+expect yaml_missing 1 "dataset.yaml" "range_bins" "missing" -- map_ds
 fresh; printf 'map:\n  clamp_low: .nan\n' > "$WORK/nan.yaml"
 expect config_nan 1 "nan.yaml" "clamp_low" -- map_ds -c "$WORK/nan.yaml"
 fresh; set_line "$DS/poses.csv" 3 "1,0.1,0,1,0.9,0.1,0,0"; expect quaternion 1 "poses.csv: line 3" "not unit length" -- map_ds

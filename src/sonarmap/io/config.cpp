@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "sonarmap/io/yaml_fields.h"
+#include "sonarmap/io/detail/yaml_fields.h"
 
 namespace sonarmap::io {
 namespace {

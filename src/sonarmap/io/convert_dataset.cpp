@@ -11,7 +11,7 @@
 
 #include "sonarmap/io/atomic_file.h"
 #include "sonarmap/io/png_image.h"
-#include "sonarmap/io/sonar_yaml.h"
+#include "sonarmap/io/detail/sonar_yaml_node.h"
 
 namespace sonarmap::io {
 namespace {

@@ -10,8 +10,8 @@
 
 #include "sonarmap/io/atomic_file.h"
 #include "sonarmap/io/csv.h"
-#include "sonarmap/io/sonar_yaml.h"
-#include "sonarmap/io/yaml_fields.h"
+#include "sonarmap/io/detail/sonar_yaml_node.h"
+#include "sonarmap/io/detail/yaml_fields.h"
 
 namespace sonarmap::io {
 namespace fs = std::filesystem;

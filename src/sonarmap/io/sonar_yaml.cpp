@@ -3,7 +3,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "sonarmap/io/yaml_fields.h"
+#include "sonarmap/io/detail/sonar_yaml_node.h"
+#include "sonarmap/io/detail/yaml_fields.h"
 
 namespace sonarmap::io {
 namespace {
@@ -62,7 +63,27 @@ SonarDescription parseSonar(const YAML::Node& node, const std::string& context) 
   return s;
 }
 
+SonarDescription parseSonarYaml(const std::string& yaml_text, const std::string& context) {
+  return parseSonar(loadYamlText(yaml_text, context), context);
+}
+
 SonarDescription loadSonarFile(const std::string& path) { return parseSonar(loadYamlFile(path), path); }
+
+std::vector<SonarDescription> loadSonarsFile(const std::string& path) {
+  const YAML::Node root = loadYamlFile(path);
+  if (!root.IsMap() || !root["sensors"]) return {parseSonar(root, path)};
+  const YAML::Node sensors = root["sensors"];
+  if (!sensors.IsSequence()) throw YamlError(withLine(sensors, path + ": sensors") + ": expected a list of sensor entries");
+  std::vector<SonarDescription> all;
+  for (std::size_t i = 0; i < sensors.size(); ++i) all.push_back(parseSonar(sensors[i], path + ": sensors[" + std::to_string(i) + "]"));
+  return all;
+}
+
+std::string sonarToYamlText(const SonarDescription& sonar) {
+  YAML::Emitter e;
+  e << sonarToYaml(sonar);
+  return e.c_str();
+}
 
 YAML::Node sonarToYaml(const SonarDescription& s) {
   YAML::Node n;

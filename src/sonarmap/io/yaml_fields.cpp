@@ -1,4 +1,4 @@
-#include "sonarmap/io/yaml_fields.h"
+#include "sonarmap/io/detail/yaml_fields.h"
 
 #include <cmath>
 #include <filesystem>
@@ -19,6 +19,8 @@ std::string where(const YAML::Node& node, const std::string& context, const std:
 template <class T>
 T scalar(const YAML::Node& parent, const std::string& key, const std::string& context, const char* type) {
   const YAML::Node n = parent[key];
+  // A missing key is an invalid node, on which yaml-cpp's type queries throw its own message.
+  if (!n.IsDefined()) throw YamlError(where(parent, context, key) + ": missing (" + type + " required)");
   if (!n.IsScalar()) throw YamlError(where(n.IsDefined() ? n : parent, context, key) + ": expected " + type);
   try {
     return n.as<T>();
@@ -42,6 +44,16 @@ YAML::Node loadYamlFile(const std::string& path) {
     throw YamlError(path + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
   } catch (const YAML::Exception& e) {
     throw YamlError(path + ": " + e.what());
+  }
+}
+
+YAML::Node loadYamlText(const std::string& text, const std::string& context) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw YamlError(context + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw YamlError(context + ": " + e.what());
   }
 }
 

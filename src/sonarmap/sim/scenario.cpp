@@ -10,8 +10,8 @@
 #include "sonarmap/io/atomic_file.h"
 #include "sonarmap/io/dataset.h"
 #include "sonarmap/io/png_image.h"
-#include "sonarmap/io/sonar_yaml.h"
-#include "sonarmap/io/yaml_fields.h"
+#include "sonarmap/io/detail/sonar_yaml_node.h"
+#include "sonarmap/io/detail/yaml_fields.h"
 #include "sonarmap/sim/random.h"
 #include "sonarmap/sim/scene_yaml.h"
 

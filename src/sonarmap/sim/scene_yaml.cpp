@@ -5,7 +5,7 @@
 #include <set>
 
 #include "sonarmap/io/atomic_file.h"
-#include "sonarmap/io/yaml_fields.h"
+#include "sonarmap/io/detail/yaml_fields.h"
 
 namespace sonarmap::sim {
 namespace {

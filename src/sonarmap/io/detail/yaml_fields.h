@@ -1,19 +1,18 @@
 #pragma once
 // Strict YAML reading: every error names the file (or context) and the field, and unknown keys
 // are errors, so a typo in a config never silently falls back to a default.
+//
+// Internal to sonarmap's readers (io, sim): yaml-cpp types stay out of the public headers, which take
+// text or paths and give structs. Not installed.
 #include <yaml-cpp/yaml.h>
 
 #include <initializer_list>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
-namespace sonarmap::io {
+#include "sonarmap/io/yaml_error.h"
 
-class YamlError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+namespace sonarmap::io {
 
 // "context (line N)" for a node that came from a file (line numbers are 1-based); just `context`
 // for a node built in memory.
@@ -21,6 +20,8 @@ std::string withLine(const YAML::Node& node, const std::string& context);
 
 // Loads a YAML file; parse errors carry the file name and line.
 YAML::Node loadYamlFile(const std::string& path);
+// Parses YAML text; parse errors carry `context` and the line.
+YAML::Node loadYamlText(const std::string& text, const std::string& context);
 
 // Throws if `node` is not a mapping or has a key outside `allowed`.
 void requireKeys(const YAML::Node& node, std::initializer_list<const char*> allowed, const std::string& context);
