@@ -124,15 +124,18 @@ const io::MappingResult& scenarioMap(const std::string& scenario) {
 void BM_EsdfBatch(benchmark::State& state, const std::string& scenario) {
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
   const io::MappingResult& b = scenarioMap(scenario);
-  std::uint64_t voxels = 0;
+  std::uint64_t voxels = 0, lowered = 0;
   std::vector<double> cpu_s;
   for (auto _ : state) {
     esdf::EsdfMap field(b.map, {});
     for (size_t i = 1; i < b.track.size(); ++i) field.addTrackSegment(b.track[i - 1], b.track[i]);
     const double c0 = threadCpuSeconds();
-    voxels = field.rebuild().changed_voxels;
+    const esdf::EsdfUpdateStats st = field.rebuild();
     cpu_s.push_back(threadCpuSeconds() - c0);
+    voxels = st.changed_voxels;
+    lowered = st.lowered_voxels;
   }
+  state.counters["lowered_per_voxel"] = static_cast<double>(lowered) / static_cast<double>(voxels);
   state.counters["voxels"] = static_cast<double>(voxels);
   state.counters["voxels_per_s"] = benchmark::Counter(static_cast<double>(voxels), benchmark::Counter::kIsIterationInvariantRate);
   // rebuild() alone (the track and the construction excluded), CPU time of this thread.

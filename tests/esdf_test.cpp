@@ -281,6 +281,55 @@ TEST_P(RandomMaps, NewBlocksOfTheUnallocatedClassEqualBruteForce) {
   }
 }
 
+// The default lower wave (block by block) against the plain reference order (nearest first
+// incrementally, one FIFO in batch): on the same maps both equal the brute force, and each other to
+// the tolerance, batch and incremental, as obstacles appear and disappear.
+TEST_P(RandomMaps, BlockOrderEqualsTheReferenceOrder) {
+  std::mt19937 rng(41);
+  map::OccupancyMap m(smallMap());
+  EsdfConfig fast_cfg;
+  fast_cfg.unknown_is_occupied = GetParam();
+  fast_cfg.max_distance = 1.5;
+  fast_cfg.track_radius = 0.5;
+  EsdfConfig ref_cfg = fast_cfg;
+  ref_cfg.reference_order = true;
+  EsdfMap fast(m, fast_cfg), ref(m, ref_cfg);
+  const std::vector<std::pair<Vec3, Vec3>> track = {{Vec3(0.5, 0.5, 0.5), Vec3(7.5, 4.0, 3.0)}};
+  auto compare = [&](const EsdfMap& a, const EsdfMap& b, const std::string& what) {
+    size_t voxels = 0, equal = 0;
+    a.layer().forEachVoxel([&](const Index3& v, const esdf::EsdfVoxel&) {
+      ++voxels;
+      equal += a.distance(v) == b.distance(v);
+      EXPECT_NEAR(a.distance(v), b.distance(v), tolerance(b.distance(v), 0.25)) << what << " " << v.transpose();
+    });
+    EXPECT_EQ(voxels, b.layer().voxelCount()) << what;
+    RecordProperty(what + "_equal_fraction", std::to_string(static_cast<double>(equal) / static_cast<double>(voxels)));
+  };
+  for (int frame = 0; frame < 8; ++frame) {
+    SCOPED_TRACE("frame " + std::to_string(frame));
+    std::vector<Index3> touched;
+    for (int k = 0; k < 3; ++k) {
+      const Index3 bi(static_cast<std::int64_t>(rng() % 4), static_cast<std::int64_t>(rng() % 3), static_cast<std::int64_t>(rng() % 2));
+      randomBlock(m, bi, rng, frame % 3 == 2 ? 0.0 : 0.03, 0.2);
+      touched.push_back(bi);
+    }
+    if (frame == 2)
+      for (EsdfMap* e : {&fast, &ref}) e->addTrackSegment(track[0].first, track[0].second);
+    fast.update(touched);
+    ref.update(touched);
+    compare(fast, ref, "incremental frame " + std::to_string(frame));
+    compareWithBruteForce(fast, m, frame >= 2 ? track : std::vector<std::pair<Vec3, Vec3>>{}, "block order, frame " + std::to_string(frame));
+  }
+  EsdfMap fast_batch(m, fast_cfg), ref_batch(m, ref_cfg);
+  for (EsdfMap* e : {&fast_batch, &ref_batch}) {
+    e->addTrackSegment(track[0].first, track[0].second);
+    e->rebuild();
+  }
+  compare(fast_batch, ref_batch, "batch");
+  compareWithBruteForce(fast_batch, m, track, "block order, batch");
+  compareWithBruteForce(ref_batch, m, track, "reference order, batch");
+}
+
 INSTANTIATE_TEST_SUITE_P(UnknownIsOccupied, RandomMaps, ::testing::Bool(),
                          [](const auto& p) { return p.param ? std::string("UnknownOccupied") : std::string("UnknownFree"); });
 

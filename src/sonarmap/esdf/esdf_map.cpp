@@ -29,7 +29,8 @@ bool lexLess(const Index3& a, const Index3& b) { return std::tie(a.z(), a.y(), a
 EsdfMap::EsdfMap(const map::OccupancyMap& occupancy, const EsdfConfig& config)
     : occupancy_(&occupancy),
       config_((config.validate(), config)),
-      layer_(occupancy.layer().voxelSize(), occupancy.layer().blockSize()) {
+      layer_(occupancy.layer().voxelSize(), occupancy.layer().blockSize()),
+      by_block_(!config_.reference_order) {
   const double cells = config_.max_distance / layer_.voxelSize();
   if (cells > 32000.0) throw std::invalid_argument("esdf.max_distance_m: more than 32000 voxels (parent offsets are 16-bit)");
   max_dist2_ = static_cast<std::int32_t>(std::floor(cells * cells));
@@ -194,6 +195,15 @@ void EsdfMap::beginWave() {
 }
 
 void EsdfMap::push(std::uint32_t slot, std::uint32_t local, std::int32_t d2) {
+  if (by_block_) {
+    Slot& s = slots_[slot];
+    s.queue.push_back(local);
+    if (!s.active) {
+      s.active = true;
+      active_.push_back(slot);
+    }
+    return;
+  }
   // A value nearer than the bucket being expanded (possible: parents are not passed on in exact
   // distance order) is expanded with the current bucket.
   const auto b = nearest_first_
@@ -249,43 +259,73 @@ void EsdfMap::raiseAndSeed(std::vector<Item>& cleared, bool raise) {
   }
 }
 
-// A voxel offers its parent to same-class neighbours and itself to other-class ones, nearest first.
-// Entries whose voxel changed since, or was expanded with this value, are skipped.
+// A voxel offers its parent to same-class neighbours and itself to other-class ones; an improved
+// neighbour is queued again (and its expanded mark reset).
+void EsdfMap::expand(std::uint32_t slot, std::uint32_t local, EsdfUpdateStats& stats) {
+  EsdfVoxel& self = voxel(slot, local);
+  self.mark = expanded_mark_;
+  const bool cls = self.obstacle();
+  const std::int16_t px0 = self.parent[0], py0 = self.parent[1], pz0 = self.parent[2];
+  forEachNeighbour(slot, local, [&](std::uint32_t ns, std::uint32_t nl, const Step& o) {
+    if (ns == kNoSlot) return;
+    EsdfVoxel& w = voxel(ns, nl);
+    if (w.obstacle() == cls) {
+      // The same parent, seen from the neighbour: parent − neighbour = parent offset − step.
+      const int px = px0 - o.dx, py = py0 - o.dy, pz = pz0 - o.dz;
+      const std::int32_t d2 = px * px + py * py + pz * pz;
+      if (d2 >= w.dist2 || d2 > max_dist2_) return;
+      w.dist2 = d2;
+      w.parent[0] = static_cast<std::int16_t>(px);
+      w.parent[1] = static_cast<std::int16_t>(py);
+      w.parent[2] = static_cast<std::int16_t>(pz);
+    } else {
+      if (o.d2 >= w.dist2) return;
+      w.dist2 = o.d2;
+      w.parent[0] = static_cast<std::int16_t>(-o.dx);
+      w.parent[1] = static_cast<std::int16_t>(-o.dy);
+      w.parent[2] = static_cast<std::int16_t>(-o.dz);
+    }
+    ++stats.lowered_voxels;
+    w.mark = 0;
+    push(ns, nl, w.dist2);
+  });
+}
+
+// Nearest first (buckets by squared distance). Entries whose voxel changed since, or was expanded
+// with this value, are skipped.
 void EsdfMap::lower(EsdfUpdateStats& stats) {
+  if (by_block_) return lowerByBlock(stats);
   for (; static_cast<size_t>(current_bucket_) < buckets_.size(); ++current_bucket_) {
     std::vector<Item>& bucket = buckets_[static_cast<size_t>(current_bucket_)];
     for (size_t i = 0; i < bucket.size(); ++i) {
       const Item item = bucket[i];  // a copy: pushes into this bucket may reallocate it
-      EsdfVoxel& self = voxel(item.slot, item.local);
+      const EsdfVoxel& self = voxel(item.slot, item.local);
       if (self.dist2 != item.d2 || self.mark == expanded_mark_) continue;
-      self.mark = expanded_mark_;
-      const bool cls = self.obstacle();
-      const std::int16_t px0 = self.parent[0], py0 = self.parent[1], pz0 = self.parent[2];
-      forEachNeighbour(item.slot, item.local, [&](std::uint32_t ns, std::uint32_t nl, const Step& o) {
-        if (ns == kNoSlot) return;
-        EsdfVoxel& w = voxel(ns, nl);
-        if (w.obstacle() == cls) {
-          // The same parent, seen from the neighbour: parent − neighbour = parent offset − step.
-          const int px = px0 - o.dx, py = py0 - o.dy, pz = pz0 - o.dz;
-          const std::int32_t d2 = px * px + py * py + pz * pz;
-          if (d2 >= w.dist2 || d2 > max_dist2_) return;
-          w.dist2 = d2;
-          w.parent[0] = static_cast<std::int16_t>(px);
-          w.parent[1] = static_cast<std::int16_t>(py);
-          w.parent[2] = static_cast<std::int16_t>(pz);
-        } else {
-          if (o.d2 >= w.dist2) return;
-          w.dist2 = o.d2;
-          w.parent[0] = static_cast<std::int16_t>(-o.dx);
-          w.parent[1] = static_cast<std::int16_t>(-o.dy);
-          w.parent[2] = static_cast<std::int16_t>(-o.dz);
-        }
-        ++stats.lowered_voxels;
-        w.mark = 0;
-        push(ns, nl, w.dist2);
-      });
+      expand(item.slot, item.local, stats);
     }
     bucket.clear();
+  }
+}
+
+// Block by block: each block's queue is expanded until it is empty (its voxels stay in the cache),
+// pushes into other blocks wait for their turn; rounds over the blocks with work until none has.
+// A voxel is expanded after its last improvement (the mark), so the result is a fixed point of the
+// same propagation as nearest first.
+void EsdfMap::lowerByBlock(EsdfUpdateStats& stats) {
+  std::vector<std::uint32_t> round;
+  while (!active_.empty()) {
+    round.swap(active_);
+    active_.clear();
+    std::sort(round.begin(), round.end());
+    for (const std::uint32_t slot : round) {
+      slots_[slot].active = false;
+      for (size_t i = 0; i < slots_[slot].queue.size(); ++i) {
+        const std::uint32_t local = slots_[slot].queue[i];  // pushes may reallocate the queue
+        if (voxel(slot, local).mark == expanded_mark_) continue;
+        expand(slot, local, stats);
+      }
+      std::vector<std::uint32_t>().swap(slots_[slot].queue);
+    }
   }
 }
 

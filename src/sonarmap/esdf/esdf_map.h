@@ -25,8 +25,9 @@
 // only from voxels whose class changed: a raise wave clears the voxels whose parent changed class,
 // then a lower wave re-propagates from the valid voxels around the cleared region and from the new
 // boundary. The batch mode (rebuild()) seeds every boundary voxel instead. The lower wave expands
-// voxels in order of their squared distance (a bucket queue), so a voxel is rarely improved after it
-// has passed its value on.
+// block by block (each block's queue until it is empty, while the block is in the cache; rounds
+// until no block has work); EsdfConfig::reference_order keeps the plain order (nearest first by
+// squared distance incrementally, one FIFO in batch) to test against. Both end at a fixed point.
 //
 // Not thread-safe; queries are const and may run concurrently with each other.
 #include <array>
@@ -59,6 +60,12 @@ struct EsdfConfig {
   // vehicle (the others wait until the vehicle comes near or rebuild() runs), as Fast-Planner keeps
   // its ESDF only around the vehicle. 0 = everywhere.
   double local_radius = 0.0;
+  // The lower wave's order. false (default): block by block — each block's queue is expanded until
+  // empty while its voxels are in the cache (1.6× less CPU in batch, 1.2× incrementally, measured in
+  // docs/esdf_planning.md). true: the plain reference order — nearest first by squared distance
+  // incrementally, one FIFO in rebuild(). Both end at a fixed point of the same propagation
+  // (tests/esdf_test.cpp compares them); not a YAML setting.
+  bool reference_order = false;
 
   void validate() const;  // throws std::invalid_argument naming the field ("esdf.max_distance_m: …")
 };
@@ -144,6 +151,8 @@ class EsdfMap {
     Block* block;
     Index3 index;
     std::array<std::uint32_t, 27> neighbours;  // [(dx+1) + 3 (dy+1) + 9 (dz+1)]; kNoSlot: unallocated
+    std::vector<std::uint32_t> queue = {};  // the lower wave's voxels to expand here (by block)
+    bool active = false;                    // in active_
   };
   // A voxel in a wave: its block's slot, its linear index there, and (lower wave) the squared
   // distance it had when queued — an entry whose voxel has changed since is stale and skipped.
@@ -188,6 +197,8 @@ class EsdfMap {
   void propagate(std::vector<Item>& cleared, bool raise, EsdfUpdateStats& stats);
   void raiseAndSeed(std::vector<Item>& cleared, bool raise);
   void lower(EsdfUpdateStats& stats);
+  void lowerByBlock(EsdfUpdateStats& stats);
+  void expand(std::uint32_t slot, std::uint32_t local, EsdfUpdateStats& stats);
   void push(std::uint32_t slot, std::uint32_t local, std::int32_t d2);
   void beginWave();
 
@@ -208,6 +219,8 @@ class EsdfMap {
   std::int32_t current_bucket_ = 0;
   int bucket_shift_ = 0;
   bool nearest_first_ = true;  // false: one FIFO bucket (rebuild())
+  bool by_block_ = true;       // the lower wave block by block (lowerByBlock; !reference_order)
+  std::vector<std::uint32_t> active_;  // slots with a non-empty queue (by block)
   // Per wave, three epochs in EsdfVoxel::mark: cleared (reset by this wave: dist2 is being recomputed),
   // queued (valid, offered to the lower wave by the raise; not checked again) and expanded (passed on
   // its current value; a later improvement resets the mark).
