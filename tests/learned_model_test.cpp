@@ -362,6 +362,14 @@ TEST(LearnedModelFile, RoundTripAndCorruptionDetection) {
   future.replace(future.find("\"version\":1"), 11, "\"version\":9");
   writeText(future);
   expectError("unsupported learned-model version 9");
+  // A number where an integer belongs: 4.2e48 reached nlohmann's plain float-to-int cast, undefined
+  // behaviour (found by learned_model_fuzz); now each is an error naming the field.
+  for (const std::string bad : {"4.2e48", "1.5", "-99999999999", "4294967296"}) {
+    std::string t = text;
+    t.replace(t.find("\"version\":1"), 11, "\"version\":" + bad);
+    writeText(t);
+    expectError("field \"version\" must be an integer from -2147483648 to 2147483647");
+  }
   EXPECT_THROW(io::readLearnedModel((dir / "missing.json").string()), std::runtime_error);
   std::filesystem::remove_all(dir);
 }

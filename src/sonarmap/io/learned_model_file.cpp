@@ -7,7 +7,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
+#include <type_traits>
 #include <stdexcept>
 
 #include "sonarmap/io/atomic_file.h"
@@ -41,6 +43,17 @@ const nlohmann::json& field(const nlohmann::json& j, const char* key, const std:
 template <typename T>
 T get(const nlohmann::json& j, const char* key, const std::string& context, const std::string& where) {
   const auto& v = field(j, key, context, where);
+  if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    // nlohmann converts a float, or an integer out of T's range, with a plain cast (undefined for
+    // 4e48 -> int; found by learned_model_fuzz): only integers that fit are accepted.
+    const bool fits = v.is_number_unsigned()  ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())
+                      : v.is_number_integer() ? v.get<std::int64_t>() >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
+                                                    v.get<std::int64_t>() <= static_cast<std::int64_t>(std::numeric_limits<T>::max())
+                                              : false;
+    if (!fits) fail(context, "field \"" + where + key + "\" must be an integer from " + std::to_string(std::numeric_limits<T>::min()) +
+                                 " to " + std::to_string(std::numeric_limits<T>::max()));
+    return v.is_number_unsigned() ? static_cast<T>(v.get<std::uint64_t>()) : static_cast<T>(v.get<std::int64_t>());
+  }
   try {
     return v.get<T>();
   } catch (const nlohmann::json::exception&) {
