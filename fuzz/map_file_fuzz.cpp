@@ -25,7 +25,9 @@
 #include "sonarmap/io/map_file_stream.h"
 
 namespace {
-constexpr std::size_t kMaxAllocation = std::size_t{1} << 28;  // 256 MiB: a few at once stay below -rss_limit_mb (2 GiB)
+// 32 MiB: inputs are at most 117 KB (-max_len, the seed), and sonarmap allocates per block (32 KB);
+// larger caps let a few damaged length fields plus ASan's quarantine pass the 2 GiB -rss_limit_mb.
+constexpr std::size_t kMaxAllocation = std::size_t{1} << 25;
 void* allocate(std::size_t n) {
   if (n > kMaxAllocation) throw std::bad_alloc();
   void* p = std::malloc(n == 0 ? 1 : n);
