@@ -73,12 +73,12 @@ Outcome dropout(const TensorIntegratorConfig& config, const PolarImage& last, in
   return o;
 }
 
-// The safe free-space settings (not the defaults yet, see tensor_integrator.h): silence trusted up to
-// the median last return, an occupied voxel loses at most 4 per frame.
+// The safe free-space settings, which are the defaults since issue 9: silence trusted up to the
+// frame's farthest last return, an occupied voxel loses at most 4 per frame.
 TensorIntegratorConfig safe() {
   TensorIntegratorConfig c;
-  c.model.silent_beams = model::SilentBeams::kMedianLastReturn;
-  c.max_free_log_odds_per_frame = 4.0;
+  EXPECT_EQ(c.model.silent_beams, model::SilentBeams::kMaxLastReturn);
+  EXPECT_EQ(c.max_free_log_odds_per_frame, 4.0);
   return c;
 }
 
@@ -130,12 +130,14 @@ TEST(SafeFreeSpace, SilentBeamsCarveUpToTheMedianLastReturn) {
   im.at(45, 3) = 1.0f;  // beams 2 and 4 are silent
   // Last returns: rows 10, 30, 45 → the median (of 3) is row 30.
   EXPECT_DOUBLE_EQ(model::silentBeamFreeRange(sonar, im, model::SilentBeams::kMedianLastReturn), sonar.binCentre(30));
+  EXPECT_DOUBLE_EQ(model::silentBeamFreeRange(sonar, im, model::SilentBeams::kMaxLastReturn), sonar.binCentre(45));
   EXPECT_DOUBLE_EQ(model::silentBeamFreeRange(sonar, im, model::SilentBeams::kMaxRange), 6.0);
+  EXPECT_DOUBLE_EQ(model::silentBeamFreeRange(sonar, PolarImage(50, 5), model::SilentBeams::kMaxLastReturn), 1.0);
   EXPECT_DOUBLE_EQ(model::silentBeamFreeRange(sonar, im, model::SilentBeams::kNone), 1.0);
   EXPECT_DOUBLE_EQ(model::silentBeamFreeRange(sonar, PolarImage(50, 5), model::SilentBeams::kMedianLastReturn), 1.0);
   // In the tensor: a silent beam is free (−4) well in front of row 30 and untouched well behind it.
   model::SensorModelConfig mc;
-  mc.silent_beams = model::SilentBeams::kMedianLastReturn;  // the option (the default is max_range)
+  mc.silent_beams = model::SilentBeams::kMedianLastReturn;  // an option (the default is max_last_return)
   mc.sigma_azimuth = 1e-3;  // returns do not leak into the silent beams
   const auto t = model::buildProbabilityTensor(sonar, im, mc);
   EXPECT_NEAR(t.at(0, 20, 2), -4.0, 1e-6);

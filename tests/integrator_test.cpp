@@ -354,8 +354,9 @@ TEST(TensorIntegrator, UpToLastReturnLeavesOccludedSpaceAlone) {
 
 TEST(TensorIntegrator, EmptyImageCarvesOnlyWhenSilenceIsTrusted) {
   const SonarDescription sonar = SonarDescription::Uniform("e", 16, 30 * kDeg, 20, 0.0, 2.0, 10 * kDeg);
-  // median_last_return: a frame without any return carves nothing (no beam with a return to take the
-  // median of): every voxel of the FOV is observed and stays at 0 (the default since issue 9).
+  // median_last_return and max_last_return (the default since issue 9): a frame without any return
+  // carves nothing (no beam with a return to take the median or maximum of): every voxel of the FOV is
+  // observed and stays at 0.
   // max_range (the default before): the compensation (−ΔP) and the first-return free space (−4) everywhere
   // (max_free_log_odds_per_frame limits only voxels that were occupied: none here); source A's
   // model: −ΔP only.
@@ -365,11 +366,12 @@ TEST(TensorIntegrator, EmptyImageCarvesOnlyWhenSilenceIsTrusted) {
   };
   const TensorIntegratorConfig defaults;
   const double dp = defaults.free_space_log_odds;
-  for (const Case& c : {Case{model::SilentBeams::kMedianLastReturn, 4.0, 2.0, 0.0}, Case{model::SilentBeams::kNone, 4.0, 2.0, 0.0},
+  for (const Case& c : {Case{model::SilentBeams::kMedianLastReturn, 4.0, 2.0, 0.0}, Case{model::SilentBeams::kMaxLastReturn, 4.0, 2.0, 0.0},
+                        Case{model::SilentBeams::kNone, 4.0, 2.0, 0.0},
                         Case{model::SilentBeams::kMaxRange, 4.0, 0.0, -(4.0 + dp)}, Case{model::SilentBeams::kMaxRange, 4.0, 2.0, -(4.0 + dp)},
                         Case{model::SilentBeams::kMaxRange, 0.0, 2.0, -dp}}) {
     TensorIntegratorConfig config;
-    EXPECT_EQ(config.model.silent_beams, model::SilentBeams::kMedianLastReturn);
+    EXPECT_EQ(config.model.silent_beams, model::SilentBeams::kMaxLastReturn);
     EXPECT_EQ(config.max_free_log_odds_per_frame, 4.0);
     config.model.silent_beams = c.silent;
     config.model.first_return_free_log_odds = c.first_return_free;

@@ -40,9 +40,10 @@ void bindModel(py::module_& m) {
       .value("SERIALIZED_PER_PIXEL", model::TensorScheme::kSerializedPerPixel)
       .value("DIRECT", model::TensorScheme::kDirect);
 
-  py::enum_<model::SilentBeams>(m, "SilentBeams", "How far a beam with no return is free space: NONE, MEDIAN_LAST_RETURN or MAX_RANGE.")
+  py::enum_<model::SilentBeams>(m, "SilentBeams", "How far a beam with no return is free space: NONE, MEDIAN_LAST_RETURN, MAX_LAST_RETURN or MAX_RANGE.")
       .value("NONE", model::SilentBeams::kNone)
       .value("MEDIAN_LAST_RETURN", model::SilentBeams::kMedianLastReturn)
+      .value("MAX_LAST_RETURN", model::SilentBeams::kMaxLastReturn)
       .value("MAX_RANGE", model::SilentBeams::kMaxRange);
 
   py::class_<SensorModelConfig>(m, "SensorModelConfig", R"doc(The inverse sensor model of source A (ch. 5) with

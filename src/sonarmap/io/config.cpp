@@ -60,7 +60,7 @@ std::vector<Field> modelFields(const model::SensorModelConfig& m) {
       {"first_return_free_log_odds", m.first_return_free_log_odds,
        "log-odds subtracted in front of each beam's first return (no echo from any elevation there; ours); 0 = source A's model"},
       {"silent_beams", model::toString(m.silent_beams),
-       "median_last_return | max_range | none: how far a beam without returns is free (median: of the other beams' last returns; max_range: a dropout carves the FOV)"},
+       "median_last_return | max_last_return | max_range | none: how far a beam without returns is free (median / max: of the other beams' last returns; max_range: a dropout carves the FOV)"},
   };
 }
 

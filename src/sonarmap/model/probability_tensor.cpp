@@ -148,6 +148,7 @@ double silentBeamFreeRange(const SonarDescription& sonar, const PolarImage& imag
         break;
       }
   if (last.empty()) return sonar.range_min;
+  if (mode == SilentBeams::kMaxLastReturn) return *std::max_element(last.begin(), last.end());
   const auto mid = last.begin() + static_cast<std::ptrdiff_t>(last.size() / 2);
   std::nth_element(last.begin(), mid, last.end());
   return *mid;

@@ -12,6 +12,7 @@ std::string toString(SilentBeams s) {
   switch (s) {
     case SilentBeams::kNone: return "none";
     case SilentBeams::kMedianLastReturn: return "median_last_return";
+    case SilentBeams::kMaxLastReturn: return "max_last_return";
     case SilentBeams::kMaxRange: return "max_range";
   }
   return "median_last_return";
@@ -20,8 +21,9 @@ std::string toString(SilentBeams s) {
 SilentBeams silentBeamsFromString(const std::string& s) {
   if (s == "none") return SilentBeams::kNone;
   if (s == "median_last_return") return SilentBeams::kMedianLastReturn;
+  if (s == "max_last_return") return SilentBeams::kMaxLastReturn;
   if (s == "max_range") return SilentBeams::kMaxRange;
-  throw std::invalid_argument("model.silent_beams: expected 'none', 'median_last_return' or 'max_range', got '" + s + "'");
+  throw std::invalid_argument("model.silent_beams: expected 'none', 'median_last_return', 'max_last_return' or 'max_range', got '" + s + "'");
 }
 
 CarvingMode carvingModeFromString(const std::string& s) {

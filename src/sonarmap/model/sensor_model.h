@@ -22,13 +22,14 @@ enum class TensorCombination { kLogOddsSum, kMax };
 // (weak targets, spreading and absorption, a dropout of the whole ping).
 enum class SilentBeams {
   kNone,              // a silent beam carves nothing
-  kMedianLastReturn,  // up to the median, over the beams with a return, of their last return (default)
+  kMedianLastReturn,  // up to the median, over the beams with a return, of their last return
+  kMaxLastReturn,     // up to the farthest last return of any beam: the frame's detection range (default)
   kMaxRange,          // up to range_max (before issue 9: a dropout carves the whole FOV)
 };
 
 std::string toString(CarvingMode mode);
 std::string toString(TensorCombination combination);
-std::string toString(SilentBeams silent);  // "none" | "median_last_return" | "max_range"
+std::string toString(SilentBeams silent);  // "none" | "median_last_return" | "max_last_return" | "max_range"
 SilentBeams silentBeamsFromString(const std::string& s);
 CarvingMode carvingModeFromString(const std::string& s);            // "no_carving" | "carving"
 TensorCombination tensorCombinationFromString(const std::string& s);  // "log_odds_sum" | "max"
@@ -61,12 +62,16 @@ struct SensorModelConfig {
   // docs/experiments.md): F1 0.689 → 0.732 (precision 0.590 → 0.656, recall 0.828 → 0.827); 8 and 16
   // add little, and 4 is enough to outweigh the +1.1 of one return.
   double first_return_free_log_odds = 4.0;
-  // Beams without any return: how far their silence is free space (SilentBeams). The median over the
-  // beams of the frame that do return is a range at which this frame demonstrably detects; a few
-  // false alarms far out do not move it, and a frame with no return at all carves nothing (dropout
-  // test in tests/free_space_test.cpp). Default (issue 9 §3): kMaxRange carves a whole dropout
-  // ping's field of view free.
-  SilentBeams silent_beams = SilentBeams::kMedianLastReturn;
+  // Beams without any return: how far their silence is free space (SilentBeams). The farthest last
+  // return of the frame's other beams is a range at which this frame demonstrably detects; a frame
+  // with no return at all carves nothing (dropout test in tests/free_space_test.cpp), and the loss
+  // limit (TensorIntegratorConfig::max_free_log_odds_per_frame) keeps one partial dropout from
+  // flipping an occupied voxel. Default since issue 9 (kMaxRange carves a whole dropout ping's field
+  // of view free). The median of the last returns (the first candidate) left the water between two
+  // bridge pylons unswept by the horizontal sonar's silent beams, so the vertical sonar's lateral
+  // smear joined them into one segment: at 1 m, 20 frames, pylons found 4 → 6 of 6, phantom rate
+  // 59.2 % → 53.2 %, lakebed (30 frames) unchanged at 6.4 % (docs/detection.md §7).
+  SilentBeams silent_beams = SilentBeams::kMaxLastReturn;
 
   void validate() const;  // throws std::invalid_argument naming the field
 };
