@@ -91,6 +91,10 @@ TEST(MultiSensor, FrameUsesVehiclePoseTimesMounting) {
 
 TEST(MultiSensor, SharedMapEqualsPooledLayersWithoutClamping) {
   auto sensors = twoSonars();
+  // The equality needs a linear update. The loss limit (max_free_log_odds_per_frame) depends on whether
+  // the voxel is occupied before the frame, i.e. on the other sensor's evidence in the shared map but
+  // not in a per-sensor layer: like the clamp, it is switched off here.
+  for (auto& s : sensors) s.integrator.max_free_log_odds_per_frame = 0.0;
   MultiSensorIntegrator shared(wideClampConfig(FusionMode::kSharedMap), sensors);
   MultiSensorIntegrator layered(wideClampConfig(FusionMode::kPerSensorLayers), sensors);
   std::mt19937 rng(2);
