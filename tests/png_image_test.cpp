@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <thread>
 #include <stdexcept>
 #include <string>
@@ -117,6 +118,40 @@ TEST(PngImage, WriteReadRoundTripAndAlpha) {
     EXPECT_EQ(alpha, PolarImage(7, 5, 255.0f));
   }
   std::filesystem::remove_all(dir);
+}
+
+// The RGB writer and the in-memory encoder (report.html's images) are one encoder: the file holds
+// exactly the encoded bytes, grey RGB pixels read back as their values, a real colour is seen as one.
+TEST(PngImage, RgbEncoderInMemoryEqualsTheWrittenFile) {
+  const int rows = 6, cols = 4;
+  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(rows * cols * 3));
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c)
+      for (int k = 0; k < 3; ++k) rgb[static_cast<std::size_t>((r * cols + c) * 3 + k)] = static_cast<std::uint8_t>(expected(r, c, 8));
+  const std::vector<std::uint8_t> bytes = encodeRgbPng(rows, cols, rgb);
+  const GreyPng grey = decodeGreyPng(bytes.data(), bytes.size(), "memory");
+  ASSERT_EQ(grey.image.rows(), rows);
+  ASSERT_EQ(grey.image.cols(), cols);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) EXPECT_EQ(grey.image.at(r, c), expected(r, c, 8)) << r << "," << c;
+
+  const std::filesystem::path path =
+      std::filesystem::temp_directory_path() / ("sonarmap_rgb_" + std::to_string(::getpid()) + ".png");
+  writeRgbPng(path.string(), rows, cols, rgb);
+  std::ifstream in(path, std::ios::binary);
+  const std::vector<std::uint8_t> file((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(file, bytes);
+  std::filesystem::remove(path);
+
+  rgb[0] = 255;  // pixel (0, 0) is no longer grey
+  const std::vector<std::uint8_t> colour = encodeRgbPng(rows, cols, rgb);
+  try {
+    decodeGreyPng(colour.data(), colour.size(), "memory");
+    ADD_FAILURE() << "a colour pixel was read as grey";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("row 0, column 0"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(encodeRgbPng(rows, cols + 1, rgb), std::invalid_argument);
 }
 
 }  // namespace

@@ -28,27 +28,21 @@ struct TensorCommand {
 
 void writeSlices(const std::string& dir, const model::ProbabilityTensor& t, const PolarImage& input) {
   std::filesystem::create_directories(dir);
-  float limit = 0.0f;
-  for (float v : t.data()) limit = std::max(limit, std::abs(v));
-  std::vector<std::uint8_t> rgb(static_cast<size_t>(t.rangeBins()) * static_cast<size_t>(t.beams()) * 3);
-  // Row 0 (nearest bin) at the bottom, as sonar displays show it.
-  auto pixel = [&](int bin, int beam) { return (static_cast<size_t>(t.rangeBins() - 1 - bin) * static_cast<size_t>(t.beams()) + static_cast<size_t>(beam)) * 3; };
+  const double limit = io::tensorColourLimit(t);
   for (int l = 0; l < t.levels(); ++l) {
-    for (int i = 0; i < t.rangeBins(); ++i)
-      for (int j = 0; j < t.beams(); ++j) {
-        const auto c = io::divergingColour(t.at(l, i, j), limit);
-        std::copy(c.begin(), c.end(), rgb.begin() + static_cast<std::ptrdiff_t>(pixel(i, j)));
-      }
     char name[64];
     std::snprintf(name, sizeof name, "level_%02d.png", l);
-    io::writeRgbPng(dir + "/" + name, t.rangeBins(), t.beams(), rgb);
+    io::writeRgbPng(dir + "/" + name, t.rangeBins(), t.beams(), io::tensorLevelRgb(t, l, limit));
   }
+  // The detected input in grey, in the levels' orientation (nearest bin at the bottom).
   float peak = 0.0f;
   for (float v : input.data()) peak = std::max(peak, v);
+  std::vector<std::uint8_t> rgb(static_cast<size_t>(t.rangeBins()) * static_cast<size_t>(t.beams()) * 3);
   for (int i = 0; i < t.rangeBins(); ++i)
     for (int j = 0; j < t.beams(); ++j) {
       const auto g = static_cast<std::uint8_t>(peak > 0 ? std::lround(255.0 * input.at(i, j) / peak) : 0);
-      std::fill_n(rgb.begin() + static_cast<std::ptrdiff_t>(pixel(i, j)), 3, g);
+      const auto pixel = (static_cast<size_t>(t.rangeBins() - 1 - i) * static_cast<size_t>(t.beams()) + static_cast<size_t>(j)) * 3;
+      std::fill_n(rgb.begin() + static_cast<std::ptrdiff_t>(pixel), 3, g);
     }
   io::writeRgbPng(dir + "/input.png", t.rangeBins(), t.beams(), rgb);
 }

@@ -8,8 +8,8 @@
 #include <optional>
 #include <set>
 
+#include "base64.h"
 #include "map_slices.h"
-#include "png_encode.h"
 #include "sonarmap/image/preprocess.h"
 #include "sonarmap/io/colormap.h"
 #include "sonarmap/io/config.h"
@@ -38,7 +38,7 @@ json readJsonFile(const std::string& path) {
 }
 
 json pngEntry(const std::string& label, int rows, int cols, const std::vector<std::uint8_t>& rgb) {
-  return {{"label", label}, {"png_b64", base64(encodeRgbPng(rows, cols, rgb))}};
+  return {{"label", label}, {"png_b64", base64(io::encodeRgbPng(rows, cols, rgb))}};
 }
 
 // Per-frame stage times: every numeric "<stage>_s" field of run.json's frame records, in order.
@@ -240,21 +240,14 @@ std::vector<std::uint8_t> polarGrey(const PolarImage& image, bool binary) {
 
 json tensorJson(const model::ProbabilityTensor& t, const std::string& frame_label) {
   json out = json::array();
-  float limit = 0.0f;
-  for (float v : t.data()) limit = std::max(limit, std::abs(v));
+  const double limit = io::tensorColourLimit(t);
   const int shown = std::min(t.levels(), 4);
   for (int s = 0; s < shown; ++s) {
     const int l = shown == 1 ? 0 : s * (t.levels() - 1) / (shown - 1);
-    std::vector<std::uint8_t> rgb(static_cast<std::size_t>(t.rangeBins()) * static_cast<std::size_t>(t.beams()) * 3);
-    for (int i = 0; i < t.rangeBins(); ++i)
-      for (int j = 0; j < t.beams(); ++j) {
-        const auto c = io::divergingColour(t.at(l, i, j), limit);
-        std::copy(c.begin(), c.end(), rgb.begin() + static_cast<std::ptrdiff_t>((static_cast<std::size_t>(t.rangeBins() - 1 - i) * static_cast<std::size_t>(t.beams()) + static_cast<std::size_t>(j)) * 3));
-      }
     char label[160];
     std::snprintf(label, sizeof label, "%s: elevation level %d of %d (%.1f°)", frame_label.c_str(), l + 1, t.levels(),
                   t.levelElevations()[static_cast<std::size_t>(l)] * 180.0 / M_PI);
-    out.push_back(pngEntry(label, t.rangeBins(), t.beams(), rgb));
+    out.push_back(pngEntry(label, t.rangeBins(), t.beams(), io::tensorLevelRgb(t, l, limit)));
   }
   return out;
 }

@@ -13,4 +13,22 @@ std::array<std::uint8_t, 3> divergingColour(double value, double limit) {
   return {c(1.0 - 0.9 * s), c(1.0 - 0.6 * s), c(1.0)};  // white → blue
 }
 
+double tensorColourLimit(const model::ProbabilityTensor& tensor) {
+  float limit = 0.0f;
+  for (float v : tensor.data()) limit = std::max(limit, std::abs(v));
+  return limit;
+}
+
+std::vector<std::uint8_t> tensorLevelRgb(const model::ProbabilityTensor& tensor, int level, double limit) {
+  const auto bins = static_cast<std::size_t>(tensor.rangeBins());
+  const auto beams = static_cast<std::size_t>(tensor.beams());
+  std::vector<std::uint8_t> rgb(bins * beams * 3);
+  for (std::size_t i = 0; i < bins; ++i)
+    for (std::size_t j = 0; j < beams; ++j) {
+      const auto colour = divergingColour(tensor.at(level, static_cast<int>(i), static_cast<int>(j)), limit);
+      std::copy(colour.begin(), colour.end(), rgb.begin() + static_cast<std::ptrdiff_t>(((bins - 1 - i) * beams + j) * 3));
+    }
+  return rgb;
+}
+
 }  // namespace sonarmap::io

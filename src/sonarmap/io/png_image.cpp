@@ -22,6 +22,8 @@ namespace {
 // turns the longjmp into a return value; the C++ callers then throw. Memory the decoder writes into
 // is allocated by the caller before the call.
 
+constexpr std::size_t kPngErrorSize = 256;  // bytes of a state's libpng error message
+
 struct MemorySource {  // what the read callback consumes
   const std::uint8_t* data;
   std::size_t size;
@@ -32,7 +34,7 @@ struct Decoder {  // plain data: safe to longjmp over
   png_structp png;
   png_infop info;
   MemorySource source;
-  char error[256];
+  char error[kPngErrorSize];
 };
 
 struct Header {
@@ -43,9 +45,11 @@ struct Header {
   std::size_t row_bytes;
 };
 
+// The error pointer given to libpng is the state's `error` buffer itself (kPngErrorSize bytes), so
+// one handler serves the decoder and the encoder whatever their layouts.
 extern "C" void onPngError(png_structp png, png_const_charp message) {
-  auto* d = static_cast<Decoder*>(png_get_error_ptr(png));
-  std::snprintf(d->error, sizeof d->error, "%s", message ? message : "unknown libpng error");
+  auto* error = static_cast<char*>(png_get_error_ptr(png));
+  std::snprintf(error, kPngErrorSize, "%s", message ? message : "unknown libpng error");
   png_longjmp(png, 1);
 }
 extern "C" void onPngWarning(png_structp, png_const_charp) {}  // benign (e.g. an unknown chunk)
@@ -65,7 +69,7 @@ extern "C" void readFromMemory(png_structp png, png_bytep out, png_size_t n) {
 
 // Reads the header and sets up the transformations. Returns false with d->error set on failure.
 bool startDecoding(Decoder* d, Header* h) {
-  d->png = png_create_read_struct(PNG_LIBPNG_VER_STRING, d, onPngError, onPngWarning);
+  d->png = png_create_read_struct(PNG_LIBPNG_VER_STRING, d->error, onPngError, onPngWarning);
   if (!d->png) return outOfMemory(d);
   d->info = png_create_info_struct(d->png);
   if (!d->info) return outOfMemory(d);
@@ -215,18 +219,30 @@ namespace {
 struct Encoder {  // plain data: safe to longjmp over
   png_structp png;
   png_infop info;
-  std::FILE* fp;
-  char error[256];
+  std::vector<std::uint8_t>* bytes;  // the encoded file
+  char error[kPngErrorSize];
 };
 
-// Writes rows (already in the file's sample layout) to d->fp. Returns false with d->error set.
+extern "C" void writeToMemory(png_structp png, png_bytep data, png_size_t n) {
+  auto* d = static_cast<Encoder*>(png_get_io_ptr(png));
+  bool grown = true;
+  try {
+    d->bytes->insert(d->bytes->end(), data, data + n);
+  } catch (...) {  // nothing may unwind through libpng's C frames
+    grown = false;
+  }
+  if (!grown) png_error(png, "out of memory");
+}
+extern "C" void flushNothing(png_structp) {}
+
+// Encodes rows (already in the file's sample layout) into d->bytes. Returns false with d->error set.
 bool encode(Encoder* d, png_uint_32 width, png_uint_32 height, int bit_depth, int color_type, png_bytepp rows) {
-  d->png = png_create_write_struct(PNG_LIBPNG_VER_STRING, d, onPngError, onPngWarning);
+  d->png = png_create_write_struct(PNG_LIBPNG_VER_STRING, d->error, onPngError, onPngWarning);
   if (!d->png) return outOfMemory(d);
   d->info = png_create_info_struct(d->png);
   if (!d->info) return outOfMemory(d);
   if (setjmp(png_jmpbuf(d->png))) return false;
-  png_init_io(d->png, d->fp);
+  png_set_write_fn(d->png, d, writeToMemory, flushNothing);
   png_set_IHDR(d->png, d->info, width, height, bit_depth, color_type, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                PNG_FILTER_TYPE_DEFAULT);
   png_write_info(d->png, d->info);
@@ -236,23 +252,35 @@ bool encode(Encoder* d, png_uint_32 width, png_uint_32 height, int bit_depth, in
   return true;
 }
 
+// `what` names the image in errors (a file, or the caller for in-memory images).
+std::vector<std::uint8_t> encodePng(const std::string& what, int rows, int cols, int bit_depth, int color_type,
+                                    int channels, const std::vector<std::uint8_t>& pixels) {
+  std::vector<std::uint8_t> bytes;
+  Encoder d{};
+  d.bytes = &bytes;
+  const std::size_t row_bytes = static_cast<std::size_t>(cols) * static_cast<std::size_t>(channels) * (bit_depth == 16 ? 2 : 1);
+  std::vector<png_bytep> row_pointers(static_cast<std::size_t>(rows));
+  for (std::size_t y = 0; y < row_pointers.size(); ++y)
+    row_pointers[y] = const_cast<png_bytep>(pixels.data()) + y * row_bytes;  // libpng's API is not const
+  const bool ok = encode(&d, static_cast<png_uint_32>(cols), static_cast<png_uint_32>(rows), bit_depth, color_type,
+                         row_pointers.data());
+  png_destroy_write_struct(&d.png, &d.info);
+  if (!ok) throw std::runtime_error(what + ": PNG encoding failed: " + d.error);
+  return bytes;
+}
+
 void writePng(const std::string& path, int rows, int cols, int bit_depth, int color_type, int channels,
               const std::vector<std::uint8_t>& pixels) {
-  writeFileAtomicallyByName(path, [&](const std::string& tmp) {
-    Encoder d{};
-    d.fp = std::fopen(tmp.c_str(), "wb");
-    if (!d.fp) throw std::runtime_error(path + ": cannot open for writing");
-    const std::size_t row_bytes = static_cast<std::size_t>(cols) * static_cast<std::size_t>(channels) * (bit_depth == 16 ? 2 : 1);
-    std::vector<png_bytep> row_pointers(static_cast<std::size_t>(rows));
-    for (std::size_t y = 0; y < row_pointers.size(); ++y)
-      row_pointers[y] = const_cast<png_bytep>(pixels.data()) + y * row_bytes;  // libpng's API is not const
-    const bool ok = encode(&d, static_cast<png_uint_32>(cols), static_cast<png_uint_32>(rows), bit_depth, color_type,
-                           row_pointers.data());
-    png_destroy_write_struct(&d.png, &d.info);
-    const bool closed = std::fclose(d.fp) == 0;
-    if (!ok) throw std::runtime_error(path + ": PNG write failed: " + d.error);
-    if (!closed) throw std::runtime_error(path + ": write failed");
+  const std::vector<std::uint8_t> bytes = encodePng(path, rows, cols, bit_depth, color_type, channels, pixels);
+  writeFileAtomically(path, [&](std::ostream& out) {
+    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
   });
+}
+
+void requireRgbSize(const std::string& what, int rows, int cols, const std::vector<std::uint8_t>& rgb) {
+  if (rows <= 0 || cols <= 0 || rgb.size() != static_cast<size_t>(rows) * static_cast<size_t>(cols) * 3)
+    throw std::invalid_argument(what + ": " + std::to_string(rows) + " × " + std::to_string(cols) +
+                                " RGB image does not match its " + std::to_string(rgb.size()) + " bytes");
 }
 
 }  // namespace
@@ -290,9 +318,13 @@ void writeGreyPng(const std::string& path, const PolarImage& image, int bit_dept
 }
 
 void writeRgbPng(const std::string& path, int rows, int cols, const std::vector<std::uint8_t>& rgb) {
-  if (rows < 0 || cols < 0 || rgb.size() != static_cast<size_t>(rows) * static_cast<size_t>(cols) * 3)
-    throw std::invalid_argument(path + ": RGB buffer size does not match the image size");
+  requireRgbSize(path, rows, cols, rgb);
   writePng(path, rows, cols, 8, PNG_COLOR_TYPE_RGB, 3, rgb);
+}
+
+std::vector<std::uint8_t> encodeRgbPng(int rows, int cols, const std::vector<std::uint8_t>& rgb) {
+  requireRgbSize("encodeRgbPng", rows, cols, rgb);
+  return encodePng("encodeRgbPng", rows, cols, 8, PNG_COLOR_TYPE_RGB, 3, rgb);
 }
 
 }  // namespace sonarmap::io

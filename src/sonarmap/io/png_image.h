@@ -44,7 +44,9 @@ PolarImage readPngAlpha(const std::string& path);
 
 // Values are rounded and clamped into the bit depth's range. Written atomically.
 void writeGreyPng(const std::string& path, const PolarImage& image, int bit_depth);
-// rgb: rows × cols × 3 bytes.
+// rgb: rows × cols × 3 bytes, row 0 at the top. Written atomically.
 void writeRgbPng(const std::string& path, int rows, int cols, const std::vector<std::uint8_t>& rgb);
+// The same image as the bytes of a PNG file in memory (e.g. for a data: URL in report.html).
+std::vector<std::uint8_t> encodeRgbPng(int rows, int cols, const std::vector<std::uint8_t>& rgb);
 
 }  // namespace sonarmap::io
