@@ -1,4 +1,4 @@
-// The report's interactive 3-D view: occupied voxels as one instanced box mesh coloured by source
+// The report's interactive 3-D view: occupied voxels as one mesh of their exposed faces, coloured by source
 // B's probability classes, the vehicle track, the planned path and the ground-truth objects as
 // wireframes. The C++ side has already reduced the voxels to the budget the page states.
 import * as THREE from 'three';
@@ -16,6 +16,57 @@ function polyline(points, colour, group) {
   if (!points || points.length < 2) return;
   const geometry = new THREE.BufferGeometry().setFromPoints(points.map((p) => new THREE.Vector3(p[0], p[1], p[2])));
   group.add(new THREE.Line(geometry, new THREE.LineBasicMaterial({ color: colour })));
+}
+
+// The occupied cells as one non-instanced mesh of their exposed faces only: a face shared by two
+// occupied cells is never seen. Software WebGL (SwiftShader, no GPU) is bound by vertex work here:
+// on the 6-frame lakebed report (14 k cells, 2.5 exposed faces per cell) one instanced box per cell
+// drew 3.8 frames per second, this mesh 11.7 (docs/report.md, "Large maps in the browser").
+const FACE_AXES = [[1, 2], [2, 0], [0, 1]];  // for a normal along axis a: (u, v) with u × v = a
+export function exposedFaceMesh(centres, classes, count, size, colours) {
+  const keyOf = (x, y, z) => `${Math.round(x / size)},${Math.round(y / size)},${Math.round(z / size)}`;
+  const occupied = new Set();
+  for (let i = 0; i < count; ++i) occupied.add(keyOf(centres[3 * i], centres[3 * i + 1], centres[3 * i + 2]));
+  const positions = [], normals = [], rgb = [], indices = [];
+  const vertexOf = new Map();
+  const half = size / 2;
+  const corners = [[-1, -1], [1, -1], [1, 1], [-1, 1]];
+  for (let i = 0; i < count; ++i) {
+    const c = [centres[3 * i], centres[3 * i + 1], centres[3 * i + 2]];
+    const colour = colours[classes[i]];
+    for (let axis = 0; axis < 3; ++axis)
+      for (const sign of [1, -1]) {
+        const n = [0, 0, 0];
+        n[axis] = sign;
+        if (occupied.has(keyOf(c[0] + n[0] * size, c[1] + n[1] * size, c[2] + n[2] * size))) continue;
+        const [u, w] = FACE_AXES[axis];
+        const order = sign > 0 ? corners : [...corners].reverse();  // counter-clockwise seen from outside
+        const quad = order.map(([cu, cw]) => {
+          const p = [...c];
+          p[axis] += sign * half;
+          p[u] += cu * half;
+          p[w] += cw * half;
+          // Coplanar neighbours of one class share their corners: a flat bed needs ~1 vertex per face, not 4.
+          const key = `${keyOf(2 * p[0], 2 * p[1], 2 * p[2])},${axis},${sign},${classes[i]}`;
+          let index = vertexOf.get(key);
+          if (index === undefined) {
+            index = positions.length / 3;
+            vertexOf.set(key, index);
+            positions.push(...p);
+            normals.push(...n);
+            rgb.push(colour.r, colour.g, colour.b);
+          }
+          return index;
+        });
+        indices.push(quad[0], quad[1], quad[2], quad[0], quad[2], quad[3]);
+      }
+  }
+  const geometry = new THREE.BufferGeometry();
+  geometry.setAttribute('position', new THREE.Float32BufferAttribute(positions, 3));
+  geometry.setAttribute('normal', new THREE.Float32BufferAttribute(normals, 3));
+  geometry.setAttribute('color', new THREE.Float32BufferAttribute(rgb, 3));
+  geometry.setIndex(indices);
+  return new THREE.Mesh(geometry, new THREE.MeshLambertMaterial({ vertexColors: true }));
 }
 
 export function createViewer(container, data) {
@@ -43,19 +94,9 @@ export function createViewer(container, data) {
   if (v && v.shown > 0) {
     const centres = decodeFloat32(v.positions_b64);
     const classes = decodeUint8(v.classes_b64);
-    const s = v.cell_size_m;
-    const mesh = new THREE.InstancedMesh(new THREE.BoxGeometry(s, s, s), new THREE.MeshLambertMaterial(), v.shown);
-    const m = new THREE.Matrix4();
-    const colours = v.classes.map((c) => new THREE.Color(c.colour));
-    for (let i = 0; i < v.shown; ++i) {
-      m.makeTranslation(centres[3 * i], centres[3 * i + 1], centres[3 * i + 2]);
-      mesh.setMatrixAt(i, m);
-      mesh.setColorAt(i, colours[classes[i]]);
-      bounds.expandByPoint(new THREE.Vector3(centres[3 * i], centres[3 * i + 1], centres[3 * i + 2]));
-    }
-    mesh.instanceMatrix.needsUpdate = true;
-    mesh.instanceColor.needsUpdate = true;
+    const mesh = exposedFaceMesh(centres, classes, v.shown, v.cell_size_m, v.classes.map((c) => new THREE.Color(c.colour)));
     content.add(mesh);
+    for (let i = 0; i < v.shown; ++i) bounds.expandByPoint(new THREE.Vector3(centres[3 * i], centres[3 * i + 1], centres[3 * i + 2]));
   }
   polyline(data.track, 0x40c0ff, content);
   polyline(data.path, 0x30ff60, content);
