@@ -317,9 +317,10 @@ TEST(LearnedModelFile, RoundTripAndCorruptionDetection) {
   const auto dir = std::filesystem::temp_directory_path() / ("sonarmap_learned_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const std::string path = (dir / "model.json").string();
-  io::writeLearnedModel(path, m, {{"note", "test"}});
+  io::writeLearnedModel(path, m, R"({"note":"test"})");
   const auto back = io::readLearnedModel(path);
-  EXPECT_EQ(back.provenance.at("note"), "test");
+  EXPECT_EQ(back.provenance_json, R"({"note":"test"})");
+  EXPECT_THROW(io::writeLearnedModel(path + ".bad", m, "[1, 2]"), std::invalid_argument);  // provenance must be an object
   EXPECT_EQ(back.model.grid(), m.grid());
   EXPECT_EQ(back.model.binning(), m.binning());
   EXPECT_EQ(back.model.floor(), m.floor());

@@ -76,7 +76,7 @@ int run(const CalibrateCommand& c) {
   provenance["object_samples_outside_bins"] = objects.outOfRange();
   const std::filesystem::path out(c.output);
   if (out.has_parent_path()) std::filesystem::create_directories(out.parent_path());
-  io::writeLearnedModel(c.output, m, provenance);
+  io::writeLearnedModel(c.output, m, provenance.dump());
   std::cout << "learned model: " << grid.image_rows << " × " << grid.image_cols << " pixels (range bins × beams), cells "
             << grid.cell_range_bins << " × " << grid.cell_beams << " → " << grid.cells() << " cells × " << binning.bins()
             << " bins; " << noise.images() << " noise images, " << objects.images() << " object images; "

@@ -87,7 +87,7 @@ frame's stage times and counts as a dict. The GIL is released meanwhile.)doc");
       .value("SHARED_MAP", integrate::FusionMode::kSharedMap)
       .value("PER_SENSOR_LAYERS", integrate::FusionMode::kPerSensorLayers);
   py::class_<integrate::SensorSetup>(m, "SensorSetup", "One sonar of the vehicle (with its mounting) and its integrator config.")
-      .def(py::init([](const SonarDescription& s, const TensorIntegratorConfig& c) { return integrate::SensorSetup{s, c}; }),
+      .def(py::init([](const SonarDescription& s, const TensorIntegratorConfig& c) { return integrate::SensorSetup{s, c, {}}; }),
            py::arg("sonar"), py::arg("integrator") = TensorIntegratorConfig())
       .def_readwrite("sonar", &integrate::SensorSetup::sonar)
       .def_readwrite("integrator", &integrate::SensorSetup::integrator);

@@ -113,6 +113,22 @@ fresh; printf 'sensors:\n  sidescan:\n    model: {lambda: 0.4}\n' > "$WORK/senso
 expect config_sensor_unknown 1 "config sensors.sidescan" "no sensor 'sidescan'" -- map_ds -c "$WORK/sensor.yaml"
 
 # --- configuration ---
+# Source B's chain (model.kind learned): the model file must exist, be intact and fit the sensor.
+fresh; mkdir -p "$WORK/learned/noise" "$WORK/learned/other"; cp "$GOOD/images/0.png" "$WORK/learned/noise/"
+"$BIN" calibrate --noise "$WORK/learned/noise" --objects "$WORK/learned/noise" -o "$WORK/learned/fits.json" >/dev/null
+python3 "$PNG/make_pngs.py" grey8 "$WORK/learned/other/0.png" 20 14
+"$BIN" calibrate --noise "$WORK/learned/other" --objects "$WORK/learned/other" -o "$WORK/learned/other.json" >/dev/null
+printf 'model:\n  kind: learned\n  learned_model_file: absent.json\n' > "$WORK/learned/missing.yaml"
+expect learned_model_missing 1 "missing.yaml" "model.learned_model_file (line 3)" "absent.json" "cannot open" -- map_ds -c "$WORK/learned/missing.yaml"
+printf 'model:\n  kind: learned\n  learned_model_file: other.json\n' > "$WORK/learned/other.yaml"
+expect learned_model_size 1 "model.learned_model_file" "other.json" "14 beams × 20 range bins" "'s' has 13 beams × 20 range bins" -- map_ds -c "$WORK/learned/other.yaml"
+sed 's/"floor":0.0001/"floor":0.0002/' "$WORK/learned/fits.json" > "$WORK/learned/edited.json"
+printf 'model:\n  kind: learned\n  learned_model_file: edited.json\n' > "$WORK/learned/edited.yaml"
+expect learned_model_edited 1 "edited.yaml" "model.learned_model_file" "edited.json" "checksum mismatch" -- map_ds -c "$WORK/learned/edited.yaml"
+printf 'model:\n  kind: learned\n  learned_model_file: fits.json\n' > "$WORK/learned/fits.yaml"
+"$BIN" map "$DS" -o "$OUT" -q -c "$WORK/learned/fits.yaml" >/dev/null 2>"$WORK/stderr" || { cat "$WORK/stderr"; fail "a fitting learned model is refused"; }
+rm -rf "$OUT"
+
 fresh; printf 'map:\n  voxel_sise_m: 0.1\n' > "$WORK/typo.yaml"
 expect config_unknown_key 1 "typo.yaml" "line 2" "voxel_sise_m" "unknown key" -- map_ds -c "$WORK/typo.yaml"
 fresh; printf 'format: sonarmap-dataset/1\ncolour: blue\n' > "$WORK/head.yaml"; tail -n +2 "$GOOD/dataset.yaml" >> "$WORK/head.yaml"

@@ -34,7 +34,7 @@ struct Mapper::Slot {
   State state = State::kRaw;
   bool dropped = false;  // removed from its queue while being prepared: the result is discarded
   bool failed = false;   // preparation threw
-  integrate::PreparedFrame prepared;
+  integrate::ChainPreparedFrame prepared;
   double queued_s = 0, prepare_s = 0;
 };
 
@@ -47,11 +47,18 @@ Mapper::Mapper(const MappingConfig& config, std::vector<SonarDescription> sensor
     for (std::size_t j = 0; j < i; ++j)
       if (sensors_[j].id == sensors_[i].id)
         throw std::invalid_argument("sensors: duplicate sensor id '" + sensors_[i].id + "'");
-    integrators_.emplace_back(config_.integratorFor(sensors_[i].id));
+    integrators_.emplace_back(config_.integratorFor(sensors_[i].id), config_.chainFor(sensors_[i].id));
+    const integrate::SensorChainConfig& chain = config_.chainFor(sensors_[i].id);
+    if (chain.kind == integrate::ModelKind::kLearned)
+      integrate::checkLearnedModelFits(*chain.learned_model, sensors_[i], chain.learned_model_file);
   }
   for (const auto& [id, c] : config_.sensors) {
     (void)c;
     (void)sensorIndex(id);  // an override for an unknown sensor is an error
+  }
+  for (const auto& [id, c] : config_.sensor_chains) {
+    (void)c;
+    (void)sensorIndex(id);
   }
   const std::size_t layers = config_.fusion == integrate::FusionMode::kSharedMap ? 1 : sensors_.size();
   for (std::size_t i = 0; i < layers; ++i) maps_.emplace_back(config_.map);
@@ -213,7 +220,7 @@ void Mapper::prepareLoop() {
     const auto t0 = Clock::now();
     slot->queued_s = seconds(slot->pushed, t0);
     lock.unlock();
-    integrate::PreparedFrame prepared;
+    integrate::ChainPreparedFrame prepared;
     bool failed = false;
     try {
       prepared = integrators_[slot->sensor].prepare(sensors_[slot->sensor], slot->image);

@@ -44,6 +44,7 @@
 #include "sonarmap/geometry/pose_record.h"
 #include "sonarmap/geometry/sonar.h"
 #include "sonarmap/image/polar_image.h"
+#include "sonarmap/integrate/sensor_chain.h"
 #include "sonarmap/integrate/tensor_integrator.h"
 #include "sonarmap/map/occupancy_map.h"
 #include "sonarmap/map/raycast.h"
@@ -179,7 +180,7 @@ class Mapper {
 
   MappingConfig config_;
   std::vector<SonarDescription> sensors_;
-  std::vector<integrate::TensorIntegrator> integrators_;
+  std::vector<integrate::SensorChain> integrators_;  // per sensor: source A's tensor or B's learned chain
   BlockStore* store_;
 
   // The map: one shared layer or one per sensor. map_mutex_ guards maps_ and stored_.

@@ -34,6 +34,11 @@ const integrate::TensorIntegratorConfig& MappingConfig::integratorFor(const std:
   return it == sensors.end() ? integrator : it->second;
 }
 
+const integrate::SensorChainConfig& MappingConfig::chainFor(const std::string& id) const {
+  const auto it = sensor_chains.find(id);
+  return it == sensor_chains.end() ? chain : it->second;
+}
+
 void MappingConfig::validate() const {
   integrator.validate();
   map.validate();
@@ -42,7 +47,15 @@ void MappingConfig::validate() const {
   navigation.validate();
   mapper.validate();
   esdf.validate();
+  chain.validate();
   for (const auto& [id, c] : sensors) {
+    try {
+      c.validate();
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("sensors." + id + "." + e.what());
+    }
+  }
+  for (const auto& [id, c] : sensor_chains) {
     try {
       c.validate();
     } catch (const std::invalid_argument& e) {

@@ -10,6 +10,7 @@
 
 #include "sonarmap/esdf/esdf_map.h"
 #include "sonarmap/integrate/multi_sensor.h"
+#include "sonarmap/integrate/sensor_chain.h"
 #include "sonarmap/integrate/tensor_integrator.h"
 #include "sonarmap/map/occupancy_map.h"
 
@@ -67,9 +68,15 @@ struct MappingConfig {
   esdf::EsdfConfig esdf;
   // Per-sensor integrator configs (complete: the global one with the sensor's overrides applied).
   std::map<std::string, integrate::TensorIntegratorConfig> sensors;
+  // Which chain turns images into map updates (model.kind): source A's tensor, or source B's learned
+  // model with forward projection (integrate/sensor_chain.h), for every sensor without an override.
+  integrate::SensorChainConfig chain;
+  // Per-sensor chains (complete, like `sensors`; a sensor with an override in `sensors` has one here).
+  std::map<std::string, integrate::SensorChainConfig> sensor_chains;
 
   // The config of sensor `id`: its override, or the global integrator config.
   const integrate::TensorIntegratorConfig& integratorFor(const std::string& id) const;
+  const integrate::SensorChainConfig& chainFor(const std::string& id) const;
   void validate() const;  // every part; throws std::invalid_argument naming the field
 };
 

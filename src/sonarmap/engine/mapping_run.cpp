@@ -25,6 +25,20 @@ void checkSensors(const MappingSource& source, const MappingConfig& config) {
       throw std::invalid_argument("config sensors." + id + ": " + source.name() + " has no sensor '" + id + "'");
   }
   for (const auto& s : sensors) {
+    const integrate::SensorChainConfig& chain = config.chainFor(s.id);
+    if (chain.kind == integrate::ModelKind::kLearned) {
+      // Source B's chain: the learned model must be loaded and describe this sonar's images.
+      const std::string field = config.sensor_chains.count(s.id) ? "config sensors." + s.id + ".model.learned_model_file"
+                                                                  : "config model.learned_model_file";
+      if (!chain.learned_model)
+        throw std::invalid_argument(field + " '" + chain.learned_model_file + "': the model was not loaded");
+      try {
+        integrate::checkLearnedModelFits(*chain.learned_model, s, chain.learned_model_file);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(field + ": " + e.what());
+      }
+      continue;
+    }
     const auto& c = config.integratorFor(s.id);
     const SonarDescription pooled = s.downsampled(c.preprocess.downsample);
     try {

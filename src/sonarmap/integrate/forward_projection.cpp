@@ -1,13 +1,31 @@
 #include "sonarmap/integrate/forward_projection.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 #include <unordered_map>
+#include <unordered_set>
 #include <vector>
 
 namespace sonarmap::integrate {
+
+std::string toString(UnresolvedAngle a) { return a == UnresolvedAngle::kAzimuth ? "azimuth" : "elevation"; }
+std::string toString(CellSelection s) {
+  return s == CellSelection::kMaxLikelihoodRatio ? "max_likelihood_ratio" : "separate_maxima";
+}
+UnresolvedAngle unresolvedAngleFromString(const std::string& s) {
+  if (s == "elevation") return UnresolvedAngle::kElevation;
+  if (s == "azimuth") return UnresolvedAngle::kAzimuth;
+  throw std::invalid_argument("forward_projection.unresolved: expected 'elevation' or 'azimuth', got '" + s + "'");
+}
+CellSelection cellSelectionFromString(const std::string& s) {
+  if (s == "separate_maxima") return CellSelection::kSeparateMaxima;
+  if (s == "max_likelihood_ratio") return CellSelection::kMaxLikelihoodRatio;
+  throw std::invalid_argument("forward_projection.selection: expected 'separate_maxima' or 'max_likelihood_ratio', got '" + s + "'");
+}
 
 void ForwardProjectionConfig::validate() const {
   auto bad = [](const std::string& field, const std::string& why) {
@@ -111,11 +129,17 @@ ForwardProjectionStats ForwardProjectionIntegrator::integrate(map::OccupancyMap&
   const auto t1 = Clock::now();
 
   auto& mutable_layer = map.layer();
+  std::unordered_set<map::Index3, map::Index3Hash> blocks;
   for (const auto& [key, cell] : cells) {
     const double delta = std::log(std::max<double>(cell.detection, floor)) - std::log(std::max<double>(cell.noise, floor));
     map.update(mutable_layer.allocateVoxel(key), static_cast<float>(delta));
+    blocks.insert(mutable_layer.voxelToBlock(key));
   }
   stats.cells_updated = cells.size();
+  stats.touched_blocks.assign(blocks.begin(), blocks.end());
+  std::sort(stats.touched_blocks.begin(), stats.touched_blocks.end(), [](const map::Index3& a, const map::Index3& b) {
+    return std::tie(a.z(), a.y(), a.x()) < std::tie(b.z(), b.y(), b.x());
+  });
   const auto t2 = Clock::now();
   stats.project_s = std::chrono::duration<double>(t1 - t0).count();
   stats.update_s = std::chrono::duration<double>(t2 - t1).count();

@@ -25,6 +25,8 @@
 // sampled: direction = fromSpherical(r, θ_k, bearings[j]). Samples are points; with coarse steps and
 // fine cells the arc can skip cells (as in B).
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "sonarmap/geometry/pose.h"
 #include "sonarmap/geometry/sonar.h"
@@ -35,6 +37,10 @@ namespace sonarmap::integrate {
 
 enum class UnresolvedAngle { kElevation, kAzimuth };
 enum class CellSelection { kSeparateMaxima, kMaxLikelihoodRatio };
+std::string toString(UnresolvedAngle a);  // "elevation" | "azimuth"
+std::string toString(CellSelection s);    // "separate_maxima" | "max_likelihood_ratio"
+UnresolvedAngle unresolvedAngleFromString(const std::string& s);  // throws std::invalid_argument
+CellSelection cellSelectionFromString(const std::string& s);      // throws std::invalid_argument
 
 struct ForwardProjectionConfig {
   // rad; half-width of the spread over the unresolved angle. B: ±7°, matched to the other sonar's
@@ -55,6 +61,9 @@ struct ForwardProjectionStats {
   std::uint64_t pixels = 0;            // pixels projected
   std::uint64_t samples = 0;           // pixel × spread samples
   std::uint64_t cells_updated = 0;     // distinct cells given the Elfes update
+  // The blocks holding those cells, in (z, y, x) lexicographic order (as FrameStats::touched_blocks):
+  // the only blocks the frame changed, for incremental consumers (ESDF, change notifications).
+  std::vector<map::Index3> touched_blocks;
 };
 
 class ForwardProjectionIntegrator {

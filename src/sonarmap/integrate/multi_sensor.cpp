@@ -79,7 +79,9 @@ MultiSensorIntegrator::MultiSensorIntegrator(const MultiSensorConfig& config, st
     for (size_t j = 0; j < i; ++j)
       if (sensors_[j].sonar.id == sensors_[i].sonar.id)
         throw std::invalid_argument("sensors: duplicate sensor id '" + sensors_[i].sonar.id + "'");
-    integrators_.emplace_back(sensors_[i].integrator);
+    integrators_.emplace_back(sensors_[i].integrator, sensors_[i].chain);
+    if (sensors_[i].chain.kind == ModelKind::kLearned)
+      checkLearnedModelFits(*sensors_[i].chain.learned_model, sensors_[i].sonar, sensors_[i].chain.learned_model_file);
   }
   const size_t maps = config_.fusion == FusionMode::kSharedMap ? 1 : sensors_.size();
   for (size_t i = 0; i < maps; ++i) maps_.emplace_back(config_.map);

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "sonarmap/integrate/sensor_chain.h"
 #include "sonarmap/integrate/tensor_integrator.h"
 
 namespace sonarmap::integrate {
@@ -29,6 +30,7 @@ FusionMode fusionModeFromString(const std::string& s);  // throws std::invalid_a
 struct SensorSetup {
   SonarDescription sonar;             // including its mounting H_RS on the vehicle
   TensorIntegratorConfig integrator;  // this sensor's model, preprocessing and free-space settings
+  SensorChainConfig chain = {};       // source A's tensor (default) or source B's learned chain
 };
 
 struct MultiSensorConfig {
@@ -70,7 +72,7 @@ class MultiSensorIntegrator {
  private:
   MultiSensorConfig config_;
   std::vector<SensorSetup> sensors_;
-  std::vector<TensorIntegrator> integrators_;
+  std::vector<SensorChain> integrators_;
   std::vector<map::OccupancyMap> maps_;  // one (shared) or one per sensor
 };
 

@@ -2,7 +2,11 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cctype>
 #include <cmath>
+#include <filesystem>
+#include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <sstream>
@@ -10,6 +14,7 @@
 #include <vector>
 
 #include "sonarmap/io/detail/yaml_fields.h"
+#include "sonarmap/io/learned_model_file.h"
 
 namespace sonarmap::io {
 namespace {
@@ -45,8 +50,12 @@ std::vector<Field> preprocessFields(const PreprocessConfig& p) {
   };
 }
 
-std::vector<Field> modelFields(const model::SensorModelConfig& m) {
+std::vector<Field> modelFields(const model::SensorModelConfig& m, const integrate::SensorChainConfig& chain) {
   return {
+      {"kind", integrate::toString(chain.kind),
+       "tensor (source A: detection + B-spline tensor, the keys below) | learned (source B: learned_model_file + forward_projection)"},
+      {"learned_model_file", chain.learned_model_file,
+       "kind learned: the model of `sonarmap calibrate -o` (relative: to this file's directory); its image size must be the sonar's"},
       {"mode", model::toString(m.mode), "no_carving | carving; A found no carving better on real data [A 5.4]"},
       {"lambda", m.lambda, "probability scaling in [0, 1] [A 5.26]; 0.5 bounds one return to +-1.1 log-odds"},
       {"sigma_range_m", m.sigma_range, "range sigma, m; <= 0: one range bin of the preprocessed image"},
@@ -61,6 +70,19 @@ std::vector<Field> modelFields(const model::SensorModelConfig& m) {
        "log-odds subtracted in front of each beam's first return (no echo from any elevation there; ours); 0 = source A's model"},
       {"silent_beams", model::toString(m.silent_beams),
        "median_last_return | max_last_return | max_range | none: how far a beam without returns is free (median / max: of the other beams' last returns; max_range: a dropout carves the FOV)"},
+  };
+}
+
+std::vector<Field> forwardProjectionFields(const integrate::ForwardProjectionConfig& f) {
+  return {
+      {"unresolved_half_width_deg", f.unresolved_half_width / kDeg,
+       "kind learned: spread of each pixel over its unresolved angle, +-degrees; <= 0: half the sonar's aperture (B: 7)"},
+      {"unresolved_step_deg", f.unresolved_step / kDeg, "kind learned: spread sample spacing, degrees (B's code: 0.5)"},
+      {"unresolved", integrate::toString(f.unresolved),
+       "elevation | azimuth: which angle the image does not resolve (azimuth: a vertical sonar described unrolled)"},
+      {"selection", integrate::toString(f.selection),
+       "separate_maxima (B) | max_likelihood_ratio: the likelihoods a cell keeps when several pixels reach it"},
+      {"probability_floor", f.probability_floor, "likelihoods are raised to this before the Elfes update [B 4-4] (B: 1e-4)"},
   };
 }
 
@@ -132,7 +154,14 @@ std::vector<std::string> keysOf(const std::vector<Field>& fields) {
 
 // --- YAML rendering -------------------------------------------------------------------------------
 
-std::string scalarText(const nlohmann::json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
+// Strings are written bare when YAML reads them back unchanged (the enum names), else quoted (paths, "").
+std::string scalarText(const nlohmann::json& v) {
+  if (!v.is_string()) return v.dump();
+  const std::string text = v.get<std::string>();
+  bool bare = !text.empty();
+  for (char ch : text) bare = bare && (std::isalnum(static_cast<unsigned char>(ch)) || ch == '_');
+  return bare ? text : v.dump();
+}
 
 void renderSection(std::ostringstream& out, const std::string& name, const std::vector<Field>& fields, int indent,
                    const std::string& comment, bool comments) {
@@ -202,9 +231,12 @@ PreprocessConfig parsePreprocess(const YAML::Node& n, const std::string& ctx, Pr
   return p;
 }
 
-model::SensorModelConfig parseModel(const YAML::Node& n, const std::string& ctx, model::SensorModelConfig m) {
+model::SensorModelConfig parseModel(const YAML::Node& n, const std::string& ctx, model::SensorModelConfig m,
+                                    integrate::SensorChainConfig& chain) {
   if (!n.IsDefined()) return m;
-  requireKeysOf(n, modelFields(m), ctx);
+  requireKeysOf(n, modelFields(m, chain), ctx);
+  checked(n["kind"], ctx + ".kind", [&] { chain.kind = integrate::modelKindFromString(readString(n, "kind", ctx, integrate::toString(chain.kind))); });
+  chain.learned_model_file = readString(n, "learned_model_file", ctx, chain.learned_model_file);
   checked(n["mode"], ctx + ".mode", [&] { m.mode = model::carvingModeFromString(readString(n, "mode", ctx, model::toString(m.mode))); });
   m.lambda = readDouble(n, "lambda", ctx, m.lambda);
   m.sigma_range = readDouble(n, "sigma_range_m", ctx, m.sigma_range);
@@ -224,6 +256,20 @@ model::SensorModelConfig parseModel(const YAML::Node& n, const std::string& ctx,
   return m;
 }
 
+integrate::ForwardProjectionConfig parseForwardProjection(const YAML::Node& n, const std::string& ctx,
+                                                          integrate::ForwardProjectionConfig f) {
+  if (!n.IsDefined()) return f;
+  requireKeysOf(n, forwardProjectionFields(f), ctx);
+  if (n["unresolved_half_width_deg"].IsDefined()) f.unresolved_half_width = readDouble(n, "unresolved_half_width_deg", ctx) * kDeg;
+  if (n["unresolved_step_deg"].IsDefined()) f.unresolved_step = readDouble(n, "unresolved_step_deg", ctx) * kDeg;
+  checked(n["unresolved"], ctx + ".unresolved",
+          [&] { f.unresolved = integrate::unresolvedAngleFromString(readString(n, "unresolved", ctx, integrate::toString(f.unresolved))); });
+  checked(n["selection"], ctx + ".selection",
+          [&] { f.selection = integrate::cellSelectionFromString(readString(n, "selection", ctx, integrate::toString(f.selection))); });
+  f.probability_floor = readDouble(n, "probability_floor", ctx, f.probability_floor);
+  return f;
+}
+
 integrate::TensorIntegratorConfig parseIntegratorSection(const YAML::Node& n, const std::string& ctx,
                                                           integrate::TensorIntegratorConfig c) {
   if (!n.IsDefined()) return c;
@@ -240,22 +286,50 @@ integrate::TensorIntegratorConfig parseIntegratorSection(const YAML::Node& n, co
   return c;
 }
 
-// model / preprocess / integrator of a sensor override, on top of `base`.
-integrate::TensorIntegratorConfig parseSensor(const YAML::Node& n, const std::string& ctx, integrate::TensorIntegratorConfig c) {
-  requireKeys(n, {"model", "preprocess", "integrator"}, ctx);
-  c.model = parseModel(n["model"], ctx + ".model", c.model);
+// model / preprocess / integrator / forward_projection of a sensor override, on top of the global ones.
+integrate::TensorIntegratorConfig parseSensor(const YAML::Node& n, const std::string& ctx, integrate::TensorIntegratorConfig c,
+                                              integrate::SensorChainConfig& chain) {
+  requireKeys(n, {"model", "preprocess", "integrator", "forward_projection"}, ctx);
+  c.model = parseModel(n["model"], ctx + ".model", c.model, chain);
   c.preprocess = parsePreprocess(n["preprocess"], ctx + ".preprocess", c.preprocess);
   c = parseIntegratorSection(n["integrator"], ctx + ".integrator", c);
+  chain.forward_projection = parseForwardProjection(n["forward_projection"], ctx + ".forward_projection", chain.forward_projection);
   return c;
 }
 
-MappingConfig parseMappingConfigNode(const YAML::Node& root, const std::string& context) {
+// The learned models a config names, each file read once. `where(id)` names the field for messages
+// (id empty = the global model section). A relative path is taken from `base_dir`.
+template <class Where>
+void loadModels(MappingConfig& c, const std::string& base_dir, Where&& where) {
+  std::map<std::string, std::shared_ptr<const model::LearnedModel>> cache;
+  const auto load = [&](integrate::SensorChainConfig& chain, const std::string& id) {
+    if (chain.kind != integrate::ModelKind::kLearned) return;
+    std::filesystem::path path(chain.learned_model_file);
+    if (path.is_relative() && !base_dir.empty()) path = std::filesystem::path(base_dir) / path;
+    auto& slot = cache[path.lexically_normal().string()];
+    if (!slot) {
+      try {
+        slot = std::make_shared<const model::LearnedModel>(readLearnedModel(path.string()).model);
+      } catch (const std::runtime_error& e) {
+        throw YamlError(where(id) + ": cannot use the learned model: " + e.what());
+      }
+    }
+    chain.learned_model = slot;
+  };
+  load(c.chain, "");
+  for (auto& [id, chain] : c.sensor_chains) load(chain, id);
+}
+
+// `base_dir`: where relative learned-model paths start; null = do not load the models.
+MappingConfig parseMappingConfigNode(const YAML::Node& root, const std::string& context, const std::string* base_dir) {
   MappingConfig c;
   if (!root.IsDefined() || root.IsNull()) return c;  // an empty file: all defaults
-  requireKeys(root, {"preprocess", "model", "integrator", "map", "navigation", "fusion", "mapper", "esdf", "sensors"}, context);
+  requireKeys(root, {"preprocess", "model", "integrator", "forward_projection", "map", "navigation", "fusion", "mapper", "esdf", "sensors"},
+              context);
   c.integrator.preprocess = parsePreprocess(root["preprocess"], context + ": preprocess", c.integrator.preprocess);
-  c.integrator.model = parseModel(root["model"], context + ": model", c.integrator.model);
+  c.integrator.model = parseModel(root["model"], context + ": model", c.integrator.model, c.chain);
   c.integrator = parseIntegratorSection(root["integrator"], context + ": integrator", c.integrator);
+  c.chain.forward_projection = parseForwardProjection(root["forward_projection"], context + ": forward_projection", c.chain.forward_projection);
   if (const YAML::Node n = root["map"]; n.IsDefined()) {
     const std::string ctx = context + ": map";
     requireKeysOf(n, mapFields(c.map), ctx);
@@ -306,10 +380,20 @@ MappingConfig parseMappingConfigNode(const YAML::Node& root, const std::string& 
     if (!n.IsMap()) throw YamlError(withLine(n, ctx) + ": expected a mapping from sensor id to overrides");
     for (const auto& kv : n) {
       const std::string id = kv.first.as<std::string>();
-      c.sensors[id] = parseSensor(kv.second, ctx + "." + id, c.integrator);
+      integrate::SensorChainConfig chain = c.chain;
+      c.sensors[id] = parseSensor(kv.second, ctx + "." + id, c.integrator, chain);
+      c.sensor_chains[id] = chain;
     }
   }
   checked(root, context, [&] { c.validate(); });
+  if (base_dir)
+    loadModels(c, *base_dir, [&](const std::string& id) {
+      const YAML::Node model = id.empty() ? root["model"] : root["sensors"][id]["model"];
+      const YAML::Node file = model.IsDefined() ? model["learned_model_file"] : YAML::Node();
+      if (!id.empty() && !file.IsDefined())  // inherited from the global model section
+        return withLine(root["model"]["learned_model_file"], context + ": model.learned_model_file") + " (for sensors." + id + ")";
+      return withLine(file, context + ": " + (id.empty() ? std::string() : "sensors." + id + ".") + "model.learned_model_file");
+    });
   return c;
 }
 
@@ -324,10 +408,19 @@ MappingConfig parseMappingConfig(const std::string& yaml_text, const std::string
   } catch (const YAML::Exception& e) {
     throw YamlError(context + ": " + e.what());
   }
-  return parseMappingConfigNode(root, context);
+  return parseMappingConfigNode(root, context, nullptr);
 }
 
-MappingConfig loadMappingConfig(const std::string& path) { return parseMappingConfigNode(loadYamlFile(path), path); }
+MappingConfig loadMappingConfig(const std::string& path) {
+  const std::string dir = std::filesystem::path(path).parent_path().string();
+  return parseMappingConfigNode(loadYamlFile(path), path, &dir);
+}
+
+void loadLearnedModels(MappingConfig& config, const std::string& base_dir) {
+  loadModels(config, base_dir, [](const std::string& id) {
+    return (id.empty() ? std::string() : "sensors." + id + ".") + "model.learned_model_file";
+  });
+}
 
 std::string mappingConfigToYaml(const MappingConfig& c, bool comments) {
   std::ostringstream out;
@@ -337,8 +430,11 @@ std::string mappingConfigToYaml(const MappingConfig& c, bool comments) {
            "# are errors. Units: lengths in metres (_m), angles in degrees (_deg), times in seconds (_s).\n"
            "# [A x.y] / [B x-y] cite the equations of the two source documents (see the project SPEC).\n";
   renderSection(out, "preprocess", preprocessFields(c.integrator.preprocess), 0, "image preprocessing [A ch. 4]", comments);
-  renderSection(out, "model", modelFields(c.integrator.model), 0, "inverse sensor model, 3-D B-spline [A ch. 5]", comments);
+  renderSection(out, "model", modelFields(c.integrator.model, c.chain), 0, "inverse sensor model, 3-D B-spline [A ch. 5] or learned [B III.D]",
+                comments);
   renderSection(out, "integrator", integratorFields(c.integrator), 0, "voxel update [A Algorithm 1]", comments);
+  renderSection(out, "forward_projection", forwardProjectionFields(c.chain.forward_projection), 0,
+                "model.kind learned: pixels spread over the unresolved angle, Elfes update [B 4-4]", comments);
   renderSection(out, "map", mapFields(c.map), 0, "occupancy map [A 6.1, 6.8]", comments);
   renderSection(out, "navigation", navigationFields(c.navigation), 0, "pose lookup per frame (SPEC §6)", comments);
   renderSection(out, "fusion", fusionFields(c.fusion), 0, "several sonars (SPEC §5)", comments);
@@ -350,16 +446,18 @@ std::string mappingConfigToYaml(const MappingConfig& c, bool comments) {
       out << "                             # per-sensor overrides, e.g.\n"
              "#   sensors:\n"
              "#     vertical:                       # a sensors[].id of dataset.yaml\n"
-             "#       model: {sigma_elevation_deg: 2}   # any keys of model, preprocess, integrator\n";
+             "#       model: {sigma_elevation_deg: 2}   # any keys of model, preprocess, integrator, forward_projection\n";
     else
       out << "\n";
   } else {
     out << "sensors:" << (comments ? "                                # per-sensor overrides (complete sections)" : "") << "\n";
     for (const auto& [id, s] : c.sensors) {
+      const integrate::SensorChainConfig& chain = c.chainFor(id);
       out << "  " << id << ":\n";
-      renderSection(out, "model", modelFields(s.model), 4, "", comments);
+      renderSection(out, "model", modelFields(s.model, chain), 4, "", comments);
       renderSection(out, "preprocess", preprocessFields(s.preprocess), 4, "", comments);
       renderSection(out, "integrator", integratorFields(s), 4, "", comments);
+      renderSection(out, "forward_projection", forwardProjectionFields(chain.forward_projection), 4, "", comments);
     }
   }
   return out.str();
@@ -368,8 +466,9 @@ std::string mappingConfigToYaml(const MappingConfig& c, bool comments) {
 std::string mappingConfigToJson(const MappingConfig& c) {
   nlohmann::json j;
   j["preprocess"] = sectionJson(preprocessFields(c.integrator.preprocess));
-  j["model"] = sectionJson(modelFields(c.integrator.model));
+  j["model"] = sectionJson(modelFields(c.integrator.model, c.chain));
   j["integrator"] = sectionJson(integratorFields(c.integrator));
+  j["forward_projection"] = sectionJson(forwardProjectionFields(c.chain.forward_projection));
   j["map"] = sectionJson(mapFields(c.map));
   j["navigation"] = sectionJson(navigationFields(c.navigation));
   j["fusion"] = sectionJson(fusionFields(c.fusion));
@@ -377,9 +476,10 @@ std::string mappingConfigToJson(const MappingConfig& c) {
   j["esdf"] = sectionJson(esdfFields(c.esdf));
   j["sensors"] = nlohmann::json::object();
   for (const auto& [id, s] : c.sensors)
-    j["sensors"][id] = {{"model", sectionJson(modelFields(s.model))},
+    j["sensors"][id] = {{"model", sectionJson(modelFields(s.model, c.chainFor(id)))},
                         {"preprocess", sectionJson(preprocessFields(s.preprocess))},
-                        {"integrator", sectionJson(integratorFields(s))}};
+                        {"integrator", sectionJson(integratorFields(s))},
+                        {"forward_projection", sectionJson(forwardProjectionFields(c.chainFor(id).forward_projection))}};
   return j.dump();
 }
 

@@ -22,7 +22,12 @@ using engine::NavigationConfig;
 // name); errors (io::YamlError) give the line.
 MappingConfig parseMappingConfig(const std::string& yaml_text, const std::string& context);
 // Loads a file; errors name the file and line (unknown keys, bad values, out-of-range parameters).
+// It also reads the learned models it names (model.kind learned; relative paths from the file's
+// directory): a missing, unreadable or damaged model file is an error naming the config field.
 MappingConfig loadMappingConfig(const std::string& path);
+// For a config parsed from text: reads the learned models it names (relative paths from `base_dir`,
+// "" = the working directory) into its chains. Throws io::YamlError naming the field and the file.
+void loadLearnedModels(MappingConfig& config, const std::string& base_dir);
 
 // The YAML text of a config; with `comments`, one comment per field (unit, meaning, default reason).
 std::string mappingConfigToYaml(const MappingConfig& config, bool comments = true);

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <type_traits>
 #include <stdexcept>
@@ -69,8 +70,6 @@ std::vector<double> doubles(const nlohmann::json& j, const char* key, size_t exp
                       std::to_string(expected));
   return v;
 }
-
-}  // namespace
 
 nlohmann::json learnedModelToJson(const model::LearnedModel& m, const nlohmann::json& provenance) {
   const auto& g = m.grid();
@@ -161,28 +160,46 @@ LearnedModelFile learnedModelFromJson(const nlohmann::json& doc, const std::stri
     for (size_t c = 0; c < cells; ++c) det.info[c] = {s[c], p[c], w[c], static_cast<bool>(fb[c]), l1[c]};
 
     LearnedModelFile out{model::LearnedModel(std::move(noise), std::move(det), floor),
-                         payload.contains("provenance") ? payload.at("provenance") : nlohmann::json::object()};
+                         payload.contains("provenance") ? payload.at("provenance").dump() : std::string("{}")};
     return out;
   } catch (const std::invalid_argument& e) {
     fail(context, std::string("invalid model: ") + e.what());
   }
 }
 
-void writeLearnedModel(const std::string& path, const model::LearnedModel& model, const nlohmann::json& provenance) {
-  const auto doc = learnedModelToJson(model, provenance);
-  writeFileAtomically(path, [&](std::ostream& o) { o << doc.dump() << "\n"; });
+nlohmann::json provenanceObject(const std::string& text) {
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object()) throw std::invalid_argument("learned-model provenance must be a JSON object, got: " + text);
+  return j;
+}
+
+}  // namespace
+
+std::string learnedModelToText(const model::LearnedModel& model, const std::string& provenance_json) {
+  return learnedModelToJson(model, provenanceObject(provenance_json)).dump();
+}
+
+LearnedModelFile learnedModelFromText(const std::string& text, const std::string& context) {
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw std::runtime_error(context + ": not valid JSON (truncated or corrupted learned-model file): " + e.what());
+  }
+  return learnedModelFromJson(doc, context);
+}
+
+void writeLearnedModel(const std::string& path, const model::LearnedModel& model, const std::string& provenance_json) {
+  const std::string text = learnedModelToText(model, provenance_json);
+  writeFileAtomically(path, [&](std::ostream& o) { o << text << "\n"; });
 }
 
 LearnedModelFile readLearnedModel(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot open learned-model file");
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw std::runtime_error(path + ": not valid JSON (truncated or corrupted learned-model file): " + e.what());
-  }
-  return learnedModelFromJson(doc, path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return learnedModelFromText(text.str(), path);
 }
 
 std::vector<std::string> listPngFiles(const std::string& dir) {

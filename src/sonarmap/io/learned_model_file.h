@@ -14,10 +14,11 @@
 // an error, not a silently different model), sizes and value ranges; every error names the file.
 // Size: about 20 bytes per (cell, bin) and model, e.g. 96 × 512 pixels × 16 bins ≈ 32 MB per-pixel;
 // use cells (--cell) for compact files.
-#include <nlohmann/json.hpp>
-
+//
+// The JSON parser (nlohmann) stays in the .cpp: this header takes and gives text.
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "sonarmap/model/learned_model.h"
 
@@ -28,15 +29,16 @@ inline constexpr int kLearnedModelVersion = 1;
 
 struct LearnedModelFile {
   model::LearnedModel model;
-  nlohmann::json provenance;  // whatever the writer stored (object; empty object if none)
+  std::string provenance_json;  // whatever the writer stored, as compact JSON text (an object; "{}" if none)
 };
 
-nlohmann::json learnedModelToJson(const model::LearnedModel& model, const nlohmann::json& provenance = nlohmann::json::object());
-// `context` names the source in error messages (e.g. the file name).
-LearnedModelFile learnedModelFromJson(const nlohmann::json& document, const std::string& context);
+// The file's text. `provenance_json`: a JSON object as text (std::invalid_argument otherwise).
+std::string learnedModelToText(const model::LearnedModel& model, const std::string& provenance_json = "{}");
+// Parses a file's text; `context` names the source in error messages (e.g. the file name). Every
+// error, invalid JSON included, is a std::runtime_error naming `context`.
+LearnedModelFile learnedModelFromText(const std::string& text, const std::string& context);
 
-void writeLearnedModel(const std::string& path, const model::LearnedModel& model,
-                       const nlohmann::json& provenance = nlohmann::json::object());
+void writeLearnedModel(const std::string& path, const model::LearnedModel& model, const std::string& provenance_json = "{}");
 LearnedModelFile readLearnedModel(const std::string& path);
 
 // --- Calibration inputs (shared by `sonarmap calibrate`, `sonarmap learned-eval` and tests) ---
