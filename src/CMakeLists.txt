@@ -43,10 +43,12 @@ sonarmap_component(engine MODULES engine
 sonarmap_component(io MODULES io
                    PUBLIC_DEPS sonarmap::core sonarmap::engine yaml-cpp nlohmann_json::nlohmann_json
                    PRIVATE_DEPS PNG::PNG octomap OpenVDB::openvdb ${GeographicLib_LIBRARIES})
-# The metrics harness: core types plus JSON for its report; no Embree, no assimp, no file formats,
-# so a user of the metrics (or a ground truth of their own) does not pull in the simulator.
+# The metrics harness: core types; JSON (nlohmann) only inside report.cpp, whose header gives text. No
+# Embree, no assimp, no file formats, so a user of the metrics (or a ground truth of their own) does
+# not pull in the simulator.
 sonarmap_component(eval MODULES eval
-                   PUBLIC_DEPS sonarmap::core nlohmann_json::nlohmann_json)
+                   PUBLIC_DEPS sonarmap::core
+                   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 # The simulator (ray casting through Embree, meshes through assimp); its scene is an eval ground truth.
 # perf: the benchmark suite of `sonarmap bench` and bench/ (OctoMap is its baseline).
 sonarmap_component(sim MODULES sim perf

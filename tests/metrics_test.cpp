@@ -1,5 +1,6 @@
 // Map-quality metrics on hand-computable cases (docs/evaluation.md has the definitions).
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <numbers>
@@ -525,9 +526,9 @@ class ReversedVoxels final : public VoxelSource {
 
 TEST(Metrics, ResultDoesNotDependOnTheVisitingOrder) {
   ObjectScene s;
-  const auto a = toJson(evaluateMap(s.m, s.gt, {downwardFrame()}, {}));
-  const auto b = toJson(evaluateMap(ReversedVoxels(s.m), s.gt, {downwardFrame()}, {}));
-  EXPECT_EQ(a.dump(), b.dump());
+  const std::string a = toJsonText(evaluateMap(s.m, s.gt, {downwardFrame()}, {}));
+  const std::string b = toJsonText(evaluateMap(ReversedVoxels(s.m), s.gt, {downwardFrame()}, {}));
+  EXPECT_EQ(a, b);
 }
 
 // --- precision–recall sweep ------------------------------------------------------------------------
@@ -643,7 +644,7 @@ TEST(Metrics, BadConfigIsRejectedNamingTheField) {
 TEST(Report, JsonHasEveryMetricAndNullForUndefined) {
   ObjectScene s;
   const auto r = evaluateMap(s.m, s.gt, {}, {});
-  const auto j = toJson(r);
+  const auto j = nlohmann::json::parse(toJsonText(r));
   EXPECT_EQ(j["classes"]["occupied"].get<size_t>(), r.classes.occupied);
   EXPECT_TRUE(j["headline"]["recall"].is_null());  // no frames
   EXPECT_NEAR(j["headline"]["phantom_rate"].get<double>(), r.classes.phantom_rate, 1e-12);
@@ -654,7 +655,7 @@ TEST(Report, JsonHasEveryMetricAndNullForUndefined) {
   EXPECT_TRUE(j["solid_inclusive"].contains("precision_solids_correct"));
   EXPECT_FALSE(j.contains("classification"));  // the old ambiguous precision is gone
   EXPECT_TRUE(j.contains("open_water"));
-  EXPECT_NO_THROW((void)j.dump());
+  EXPECT_EQ(nlohmann::json::parse(toJsonText(r, -1)), j);  // the indent changes only the layout
   const std::string text = formatReport(r);
   EXPECT_NE(text.find("phantom rate"), std::string::npos);
   EXPECT_NE(text.find("P1"), std::string::npos);

@@ -343,6 +343,32 @@ TEST(SceneYaml, RoundTrip) {
   fs::remove_all(dir);
 }
 
+// The text forms of the public header: a scene read from text and written back as text reads again
+// to the same scene, and the second write is the first one character for character.
+TEST(SceneYaml, TextRoundTrip) {
+  const fs::path dir = tempDir("text");
+  writeCubeObj(dir / "cube.obj");
+  Scene a = parseSceneYaml(kFullScene, "kFullScene", dir.string());
+  const std::string text = sceneToYamlText(a, "");  // meshes by their own path
+  EXPECT_EQ(text.find("meshes/"), std::string::npos) << text;
+  Scene b = parseSceneYaml(text, "written", dir.string());
+  EXPECT_EQ(sceneToYamlText(b, ""), text);
+  ASSERT_EQ(b.items().size(), a.items().size());
+  EXPECT_EQ(b.items()[4].parts.at(0).mesh.triangles.size(), 12u);
+  a.commit();
+  b.commit();
+  for (double x : {-4.3, 0.37, 2.9})
+    for (double y : {-3.1, 1.7}) EXPECT_EQ(b.floorHeight(x, y), a.floorHeight(x, y));
+  try {
+    parseSceneYaml("objects:\n  - {name: a, type: box, centre_m: [0, 0], size_m: [1, 1, 1]}\n", "inline scene", dir.string());
+    ADD_FAILURE() << "no error for a 2-number centre";
+  } catch (const io::YamlError& e) {
+    EXPECT_NE(std::string(e.what()).find("inline scene"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("centre_m"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 TEST(SceneYaml, UnknownKeysAndBadValuesNameFileAndLine) {
   const fs::path dir = tempDir("errors");
   auto expectError = [&](const std::string& text, const std::vector<std::string>& needles) {

@@ -397,6 +397,31 @@ TEST(Simulator, ScenarioToDatasetEndToEnd) {
   fs::remove_all(dir);
 }
 
+// parseScenarioYaml is loadScenario without the file: the same scenario, and errors name the context.
+TEST(Simulator, ScenarioFromTextEqualsScenarioFromFile) {
+  const fs::path dir = tempDir("text");
+  { std::ofstream(dir / "tiny.yaml") << kScenario; }
+  const Scenario file = loadScenario((dir / "tiny.yaml").string());
+  const Scenario text = parseScenarioYaml(kScenario, "tiny text", dir.string());
+  EXPECT_EQ(text.source_yaml, file.source_yaml);
+  EXPECT_EQ(text.name, "tiny");
+  EXPECT_EQ(text.seed, 3u);
+  ASSERT_EQ(text.sensors.size(), file.sensors.size());
+  for (size_t k = 0; k < text.sensors.size(); ++k) EXPECT_EQ(text.sensors[k].mounting.position(), file.sensors[k].mounting.position());
+  EXPECT_EQ(text.simulatorFor("up").noise_floor, 0.0);
+  EXPECT_EQ(text.scene.objects().size(), 1u);
+  // The document is kept as YAML text with its scalars as written.
+  EXPECT_NE(text.source_yaml.find("fraction_of_distance: 0.005"), std::string::npos) << text.source_yaml;
+  try {
+    parseScenarioYaml(std::string(kScenario) + "colour: red\n", "tiny text", dir.string());
+    ADD_FAILURE() << "no error for an unknown key";
+  } catch (const io::YamlError& e) {
+    EXPECT_NE(std::string(e.what()).find("tiny text"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("colour"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Simulator, BuiltinScenariosParse) {
   for (const auto& name : builtinScenarioNames()) {
     const Scenario s = loadScenario(name);

@@ -264,7 +264,7 @@ int run(EvaluateCommand& c) {
   std::cout << "map " << map_path << "\nground truth " << scene_path << "\nframes: " << frame_source << "\n"
             << eval::formatReport(result);
   if (!c.json_path.empty()) {
-    nlohmann::json j = eval::toJson(result);
+    nlohmann::json j = nlohmann::json::parse(eval::toJsonText(result));  // the same numbers: dumps round-trip
     j["input"] = {{"map", map_path}, {"dataset", c.dataset_dir}, {"scene", scene_path}, {"frames", frame_source}};
     const fs::path out(c.json_path);
     if (out.has_parent_path()) fs::create_directories(out.parent_path());

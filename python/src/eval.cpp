@@ -108,7 +108,7 @@ planes (optionally solid below), solid boxes and solid vertical cylinders, with 
             py::gil_scoped_release release;
             r = eval::evaluateMap(map, truth, frames, config);
           }
-          return py::module_::import("json").attr("loads")(eval::toJson(r).dump());
+          return py::module_::import("json").attr("loads")(eval::toJsonText(r, -1));
         },
         py::arg("map"), py::arg("truth"), py::arg("frames"), py::arg("config") = eval::MetricsConfig(),
         R"doc(Every metric of `sonarmap evaluate --json` as a dict (undefined values are None). `frames` are the

@@ -1,5 +1,7 @@
 #include "sonarmap/eval/report.h"
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -22,8 +24,6 @@ std::string fmt(double v, const char* unit = "", int decimals = 3) {
   return buf;
 }
 std::string pct(double v) { return std::isfinite(v) ? fmt(100.0 * v, " %", 1) : "n/a"; }
-
-}  // namespace
 
 nlohmann::json toJson(const EvaluationResult& r) {
   nlohmann::json j;
@@ -117,6 +117,10 @@ nlohmann::json toJson(const EvaluationResult& r) {
                      {"fraction", num(r.open_water_fraction)}};
   return j;
 }
+
+}  // namespace
+
+std::string toJsonText(const EvaluationResult& result, int indent) { return toJson(result).dump(indent); }
 
 std::string formatReport(const EvaluationResult& r) {
   std::ostringstream o;

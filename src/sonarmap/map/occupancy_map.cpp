@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "sonarmap/model/sensor_model.h"
+#include "sonarmap/map/log_odds.h"
 
 namespace sonarmap::map {
 
@@ -21,9 +21,9 @@ void OccupancyMapConfig::validate() const {
 OccupancyMap::OccupancyMap(const OccupancyMapConfig& config)
     : config_((config.validate(), config)),
       layer_(config.voxel_size, config.block_size),
-      clamp_low_(static_cast<float>(model::logit(config.clamp_low))),
-      clamp_high_(static_cast<float>(model::logit(config.clamp_high))),
-      occupied_log_odds_(static_cast<float>(model::scaledThresholdLogOdds(config.occupancy_threshold, config.threshold_lambda))) {}
+      clamp_low_(static_cast<float>(logit(config.clamp_low))),
+      clamp_high_(static_cast<float>(logit(config.clamp_high))),
+      occupied_log_odds_(static_cast<float>(scaledThresholdLogOdds(config.occupancy_threshold, config.threshold_lambda))) {}
 
 Occupancy OccupancyMap::classify(const Vec3& point) const {
   const OccupancyVoxel* v = layer_.findVoxel(point);
@@ -32,7 +32,7 @@ Occupancy OccupancyMap::classify(const Vec3& point) const {
 
 double OccupancyMap::probability(const Vec3& point) const {
   const OccupancyVoxel* v = layer_.findVoxel(point);
-  return v && v->observations > 0 ? model::logistic(v->log_odds) : 0.5;
+  return v && v->observations > 0 ? logistic(v->log_odds) : 0.5;
 }
 
 size_t OccupancyMap::countObserved() const {

@@ -74,9 +74,4 @@ ModelSigmas inflateForPoseUncertainty(const ModelSigmas& sigmas, double position
   return out;
 }
 
-double logit(double p) { return std::log(p / (1.0 - p)); }
-double logistic(double l) { return 1.0 - 1.0 / (1.0 + std::exp(l)); }
-
-double scaledThresholdLogOdds(double tau, double lambda) { return logit(0.5 + lambda * (tau - 0.5)); }
-
 }  // namespace sonarmap::model

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "sonarmap/geometry/sonar.h"
+#include "sonarmap/map/log_odds.h"
 #include "sonarmap/model/bspline.h"
 
 namespace sonarmap::model {
@@ -134,10 +135,9 @@ inline double serializedProbability(double base_probability, double h) {
 inline constexpr double kWindowSupport = 6.0;         // g, h, f are zero for |n| ≥ 6
 inline constexpr double kCarvingBehindSupport = 6.0;  // fc is zero for o ≥ 6 and −½ for o ≤ −3
 
-double logit(double p);
-double logistic(double l);
-
-// Occupancy threshold in log-odds for an occupancy-space τ under scaling λ [A 6.8, SPEC §2].
-double scaledThresholdLogOdds(double tau, double lambda);
+// Probability ↔ log-odds: the map's (sonarmap/map/log_odds.h), so the map needs nothing from here.
+using map::logistic;
+using map::logit;
+using map::scaledThresholdLogOdds;
 
 }  // namespace sonarmap::model

@@ -12,6 +12,7 @@
 #include "sonarmap/io/png_image.h"
 #include "sonarmap/io/detail/sonar_yaml_node.h"
 #include "sonarmap/io/detail/yaml_fields.h"
+#include "sonarmap/sim/detail/scene_yaml_node.h"
 #include "sonarmap/sim/random.h"
 #include "sonarmap/sim/scene_yaml.h"
 
@@ -399,11 +400,13 @@ std::string builtinScenarioYaml(const std::string& name) {
   throw std::invalid_argument("unknown built-in scenario '" + name + "' (bridge, harbour, lakebed)");
 }
 
+namespace {
+
 Scenario parseScenario(const YAML::Node& node, const std::string& context, const std::string& base_dir) {
   io::requireKeys(node, {"name", "seed", "frames", "scene", "sensors", "trajectory", "navigation_drift", "simulator", "sensor_simulator"},
                   context);
   Scenario s;
-  s.source = YAML::Clone(node);
+  s.source_yaml = YAML::Dump(node);  // the scalars as written (YAML keeps them as text)
   s.name = io::readString(node, "name", context, "scenario");
   const int seed = io::readInt(node, "seed", context, 1);
   if (seed < 0) throw YamlError(io::withLine(node["seed"], context + ".seed") + ": must not be negative");
@@ -455,16 +458,16 @@ Scenario parseScenario(const YAML::Node& node, const std::string& context, const
   return s;
 }
 
+}  // namespace
+
+Scenario parseScenarioYaml(const std::string& yaml_text, const std::string& context, const std::string& base_dir) {
+  return parseScenario(io::loadYamlText(yaml_text, context), context, base_dir);
+}
+
 Scenario loadScenario(const std::string& name_or_path) {
   for (const auto& n : builtinScenarioNames())
     if (n == name_or_path) {
-      YAML::Node node;
-      try {
-        node = YAML::Load(builtinScenarioYaml(n));
-      } catch (const YAML::Exception& e) {
-        throw YamlError("built-in scenario " + n + ": " + e.what());
-      }
-      return parseScenario(node, "built-in scenario " + n, fs::current_path().string());
+      return parseScenarioYaml(builtinScenarioYaml(n), "built-in scenario " + n, fs::current_path().string());
     }
   if (!fs::exists(name_or_path))
     throw std::invalid_argument("'" + name_or_path + "' is neither a built-in scenario (bridge, harbour, lakebed) nor a file");
@@ -520,7 +523,7 @@ SimulationSummary simulateDataset(Scenario& scenario, const std::string& directo
     for (const auto& obj : scenario.scene.objects())
       o << obj.name << ',' << obj.reference.x() << ',' << obj.reference.y() << ',' << obj.reference.z() << '\n';
   });
-  YAML::Node src = YAML::Clone(scenario.source);
+  YAML::Node src = scenario.source_yaml.empty() ? YAML::Node(YAML::NodeType::Map) : YAML::Load(scenario.source_yaml);
   src["seed"] = static_cast<long long>(seed);
   src["frames"] = static_cast<int>(truth.size());
   src["scene"] = "scene.yaml";

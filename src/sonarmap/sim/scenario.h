@@ -2,8 +2,7 @@
 // Simulation scenarios: a scene, sonars, a trajectory, navigation drift and the image model; and
 // the writer that turns one into a SPEC §8 dataset with ground truth. Built-in scenarios
 // ("lakebed", "bridge") are YAML documents like user scenarios (docs/simulator.md, "Scenario format").
-#include <yaml-cpp/yaml.h>
-
+// Text and paths only: the parser (yaml-cpp) stays in scenario.cpp.
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -28,7 +27,7 @@ struct Scenario {
   DriftConfig drift;
   SimulatorConfig simulator;
   std::map<std::string, SimulatorConfig> sensor_simulator;  // per-sensor overrides (by sensor id)
-  YAML::Node source;  // the scenario document (for ground_truth/scenario.yaml)
+  std::string source_yaml;  // the scenario document as YAML text (rewritten as ground_truth/scenario.yaml)
 
   const SimulatorConfig& simulatorFor(const std::string& sensor_id) const;
 };
@@ -37,8 +36,9 @@ std::vector<std::string> builtinScenarioNames();
 // The YAML text of a built-in scenario; throws std::invalid_argument for an unknown name.
 std::string builtinScenarioYaml(const std::string& name);
 
-// `context` names the source in errors; `base_dir` resolves relative scene and mesh files.
-Scenario parseScenario(const YAML::Node& node, const std::string& context, const std::string& base_dir);
+// A scenario document as YAML text; `context` names the source in errors; `base_dir` resolves
+// relative scene and mesh files.
+Scenario parseScenarioYaml(const std::string& yaml_text, const std::string& context, const std::string& base_dir);
 // A built-in name, or a path to a scenario YAML file.
 Scenario loadScenario(const std::string& name_or_path);
 

@@ -6,6 +6,7 @@
 
 #include "sonarmap/io/atomic_file.h"
 #include "sonarmap/io/detail/yaml_fields.h"
+#include "sonarmap/sim/detail/scene_yaml_node.h"
 
 namespace sonarmap::sim {
 namespace {
@@ -267,6 +268,10 @@ Scene parseScene(const YAML::Node& node, const std::string& context, const std::
   return scene;
 }
 
+Scene parseSceneYaml(const std::string& yaml_text, const std::string& context, const std::string& base_dir) {
+  return parseScene(io::loadYamlText(yaml_text, context), context, base_dir);
+}
+
 Scene loadScene(const std::string& path) {
   Scene s = parseScene(io::loadYamlFile(path), path, fs::path(path).parent_path().string());
   s.commit();
@@ -333,6 +338,13 @@ YAML::Node sceneToYaml(const Scene& scene, const std::string& mesh_dir_name) {
   return n;
 }
 
+std::string sceneToYamlText(const Scene& scene, const std::string& mesh_dir_name) {
+  YAML::Emitter e;
+  e.SetDoublePrecision(17);  // doubles at full precision: a written scene reads back to the same numbers
+  e << sceneToYaml(scene, mesh_dir_name);
+  return std::string(e.c_str()) + "\n";
+}
+
 void writeScene(const Scene& scene, const std::string& path) {
   const fs::path dir = fs::path(path).parent_path();
   bool meshes = false;
@@ -344,12 +356,8 @@ void writeScene(const Scene& scene, const std::string& path) {
         const fs::path src = p.meshPath(), dst = dir / "meshes" / fs::path(p.mesh_file).filename();
         if (fs::exists(src) && fs::absolute(src) != fs::absolute(dst)) fs::copy_file(src, dst, fs::copy_options::overwrite_existing);
       }
-  YAML::Emitter e;
-  e.SetDoublePrecision(17);
-  e << sceneToYaml(scene, "meshes");
-  io::writeFileAtomically(path, [&](std::ostream& o) {
-    o << "# sonarmap simulator scene (docs/simulator.md, \"Scene format\")\n" << e.c_str() << "\n";
-  });
+  const std::string text = sceneToYamlText(scene, "meshes");
+  io::writeFileAtomically(path, [&](std::ostream& o) { o << "# sonarmap simulator scene (docs/simulator.md, \"Scene format\")\n" << text; });
 }
 
 }  // namespace sonarmap::sim

@@ -20,22 +20,26 @@
 //     - {name: wreck, type: mesh, file: wreck.obj, position_m: [0, 0, 0], rpy_deg: [0, 0, 0], scale: 1}
 //     - {name: cage, type: group, parts: [{type: bar, ...}, ...]}
 //   (every object may also give reflectivity and reference_m)
-#include <yaml-cpp/yaml.h>
-
+//
+// This header takes text and paths; the yaml-cpp node forms (for documents that embed a scene, such
+// as scenarios) are in sonarmap/sim/detail/scene_yaml_node.h, internal and not installed.
 #include <string>
 
 #include "sonarmap/sim/scene.h"
 
 namespace sonarmap::sim {
 
-// `base_dir` resolves relative mesh paths; `context` names the source in errors.
-Scene parseScene(const YAML::Node& node, const std::string& context, const std::string& base_dir);
+// A scene document as YAML text. `base_dir` resolves relative mesh paths; `context` names the source
+// in errors. Not committed (Scene::commit) yet, as a scene built in code.
+Scene parseSceneYaml(const std::string& yaml_text, const std::string& context, const std::string& base_dir);
 // Loads and commits a scene file.
 Scene loadScene(const std::string& path);
 
 // Mesh files are copied next to `path` (into meshes/) and referenced relatively, so the written
 // scene is self-contained. Written atomically.
 void writeScene(const Scene& scene, const std::string& path);
-YAML::Node sceneToYaml(const Scene& scene, const std::string& mesh_dir_name = "meshes");
+// The scene as YAML text (what writeScene writes, without the mesh copies); meshes are referenced as
+// `mesh_dir_name`/FILE, or by their own path when `mesh_dir_name` is empty.
+std::string sceneToYamlText(const Scene& scene, const std::string& mesh_dir_name = "meshes");
 
 }  // namespace sonarmap::sim

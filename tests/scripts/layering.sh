@@ -1,0 +1,71 @@
+#!/usr/bin/env bash
+# The layering rules of docs/CONTRIBUTING-helpers.md and issue 11, checked on the sources:
+#   1. Public headers (every src/sonarmap/**/*.h outside detail/: what `cmake --install` installs) take
+#      text, paths and structs: no yaml-cpp or nlohmann include or type, and no include of a detail/
+#      header (that would leak its parser types). Comments are ignored.
+#   2. The core (geometry image model map integrate esdf plan) includes only the core, Eigen, TBB and
+#      the standard library.
+#   3. The map needs nothing above it: map/ includes only map/ and geometry/ (not model/, for logit).
+# Every offender is listed with its file and line; exit 1 if there is any.
+# $1 = sonarmap (unused), $2 = source dir.
+set -euo pipefail
+src="$2/src/sonarmap"
+cd "$src"
+
+# TEMPORARY (issue 11): two public headers still expose nlohmann and are being fixed in parallel by
+# other changes; remove each entry when its header is clean (this script says when).
+allow=(perf/bench_suite.h io/learned_model_file.h)
+
+fail=0
+report() { echo "FAIL: $1" >&2; fail=1; }
+# Lines of FILE without // comments, as "LINE:text".
+code() { sed -e 's://.*$::' "$1" | grep -n . || true; }
+allowed() { local f; for f in "${allow[@]}"; do [ "$1" = "$f" ] && return 0; done; return 1; }
+
+# 1. Public headers.
+checked=0
+while IFS= read -r h; do
+  h="${h#./}"
+  checked=$((checked + 1))
+  hits="$(code "$h" | grep -E '#[[:space:]]*include[[:space:]]*[<"](yaml-cpp|nlohmann)/|YAML::|nlohmann::|#[[:space:]]*include[[:space:]]*"sonarmap/.*/detail/' || true)"
+  if allowed "$h"; then
+    [ -n "$hits" ] || echo "note: $h is clean now: remove it from the allow-list in tests/scripts/layering.sh"
+    continue
+  fi
+  while IFS= read -r line; do
+    [ -n "$line" ] && report "public header src/sonarmap/$h:${line%%:*} exposes a parser type (move it to a .cpp or a detail/ header): ${line#*:}"
+  done <<<"$hits"
+done < <(find . -name '*.h' -not -path '*/detail/*' | sort)
+[ "$checked" -gt 50 ] || report "only $checked public headers found under $src: wrong source dir?"
+
+# 2. The core's includes.
+for m in geometry image model map integrate esdf plan; do
+  for f in "$m"/*.h "$m"/*.cpp; do
+    [ -e "$f" ] || continue
+    while IFS= read -r line; do
+      inc="$(sed -nE 's/^[[:space:]]*#[[:space:]]*include[[:space:]]*([<"][^>"]*[>"]).*/\1/p' <<<"${line#*:}")"
+      [ -n "$inc" ] || continue
+      case "$inc" in
+        \"sonarmap/geometry/* | \"sonarmap/image/* | \"sonarmap/model/* | \"sonarmap/map/* | \"sonarmap/integrate/* | \
+        \"sonarmap/esdf/* | \"sonarmap/plan/*) ;;
+        \<Eigen/* | \<tbb/* | \<oneapi/*) ;;
+        \<*/* | \<*.h\> | \"*) report "core file src/sonarmap/$f:${line%%:*} includes $inc (the core is Eigen + TBB only)" ;;
+        *) ;;  # a standard header: <vector>, <cmath>, …
+      esac
+    done < <(code "$f")
+  done
+done
+
+# 3. The map below the model.
+for f in map/*.h map/*.cpp; do
+  while IFS= read -r line; do
+    inc="$(sed -nE 's/^[[:space:]]*#[[:space:]]*include[[:space:]]*"(sonarmap\/[^"]*)".*/\1/p' <<<"${line#*:}")"
+    case "$inc" in
+      "" | sonarmap/map/* | sonarmap/geometry/*) ;;
+      *) report "src/sonarmap/$f:${line%%:*} includes $inc (the map uses only map/ and geometry/)" ;;
+    esac
+  done < <(code "$f")
+done
+
+[ "$fail" -eq 0 ] || exit 1
+echo "PASS: $checked public headers free of parser types (allow-listed for now: ${allow[*]}); core includes Eigen/TBB only; map uses only map/ and geometry/"
