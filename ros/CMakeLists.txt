@@ -86,12 +86,14 @@ target_link_libraries(sonarmap_cli PRIVATE sonarmap_ros)
 option(SONARMAP_BUILD_ROS_NODE "Build sonarmap_node (needs the streaming Mapper)" ON)
 if(SONARMAP_BUILD_ROS_NODE AND TARGET sonarmap::engine)
   # The Mapper and the config parser behind a C++17 header (mapper_facade.h), built as C++20.
-  add_library(sonarmap_node_engine STATIC node/mapper_facade.cpp)
+  # mapper_facade.cpp needs only the engine (tests/CMakeLists.txt builds it into the engine's
+  # ThreadSanitizer test); mapper_facade_config.cpp adds the io parts.
+  add_library(sonarmap_node_engine STATIC node/mapper_facade.cpp node/mapper_facade_config.cpp)
   set_target_properties(sonarmap_node_engine PROPERTIES POSITION_INDEPENDENT_CODE ON)
   target_link_libraries(sonarmap_node_engine PUBLIC sonarmap::engine sonarmap::io)
   sonarmap_target_defaults(sonarmap_node_engine)
   file(GLOB node_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/node/*.cpp)
-  list(REMOVE_ITEM node_sources ${CMAKE_CURRENT_SOURCE_DIR}/node/mapper_facade.cpp)
+  list(REMOVE_ITEM node_sources ${CMAKE_CURRENT_SOURCE_DIR}/node/mapper_facade.cpp ${CMAKE_CURRENT_SOURCE_DIR}/node/mapper_facade_config.cpp)
   add_executable(sonarmap_node ${node_sources})
   set_target_properties(sonarmap_node PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin
                                                  CXX_STANDARD ${SONARMAP_ROS_CXX_STANDARD})

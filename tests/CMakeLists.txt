@@ -9,6 +9,10 @@ target_compile_definitions(sonarmap_tests PRIVATE
   SONARMAP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SONARMAP_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
   SONARMAP_CLI="$<TARGET_FILE:sonarmap_cli>")
+# The occupancy server's map side (ros/node/mapper_facade.cpp needs the engine only, no ROS): its
+# tests (node_facade_test.cpp) run in every build, with or without ROS.
+target_sources(sonarmap_tests PRIVATE ${PROJECT_SOURCE_DIR}/ros/node/mapper_facade.cpp)
+target_include_directories(sonarmap_tests PRIVATE ${PROJECT_SOURCE_DIR}/ros/node)
 sonarmap_target_defaults(sonarmap_tests)
 add_dependencies(sonarmap_tests sonarmap_cli)
 gtest_discover_tests(sonarmap_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
@@ -22,11 +26,14 @@ if(SONARMAP_HAVE_OMPL)
   gtest_discover_tests(sonarmap_plan_ompl_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endif()
 
-# The Mapper's stress test alone, on the core and the engine only: scripts/tsan.sh builds just this
-# target under ThreadSanitizer (the same test also runs in sonarmap_tests).
-add_executable(sonarmap_engine_stress EXCLUDE_FROM_ALL mapper_stress_test.cpp)
+# The engine's concurrency tests alone, on the core and the engine only: scripts/tsan.sh builds just
+# this target under ThreadSanitizer (the same tests also run in sonarmap_tests): the Mapper's stress
+# test, runMapping with its callbacks (engine/mapping_run.cpp), and the occupancy server's Mapper +
+# ESDF + planner (ros/node/mapper_facade.cpp, no ROS needed).
+add_executable(sonarmap_engine_stress EXCLUDE_FROM_ALL mapper_stress_test.cpp mapping_run_stress_test.cpp node_facade_test.cpp
+                                                       ${PROJECT_SOURCE_DIR}/ros/node/mapper_facade.cpp)
 target_link_libraries(sonarmap_engine_stress PRIVATE sonarmap::engine GTest::gtest GTest::gtest_main)
-target_include_directories(sonarmap_engine_stress PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(sonarmap_engine_stress PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/ros/node)
 sonarmap_target_defaults(sonarmap_engine_stress)
 
 # Shell-level tests of the CLI and of the installed package.

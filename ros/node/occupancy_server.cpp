@@ -337,6 +337,9 @@ std::string OccupancyServer::statsJson() const {
   j["full_publish_mean_s"] = full_timing_.mean();
   j["full_publish_max_s"] = full_timing_.max_s;
   j["esdf"] = mapper_->hasEsdf();
+  j["esdf_blocks"] = s.esdf_blocks;                      // 0 while a plan holds the field
+  j["esdf_deferred_frames"] = s.esdf_deferred_frames;    // frames applied while a plan held the ESDF
+  j["esdf_recentres"] = s.esdf_recentres;                // rebuilds by the memory bound
   j["esdf_slices"] = esdf_slices_;
   j["plans"] = plans_;
   if (plans_ > 0) {
