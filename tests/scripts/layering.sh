@@ -12,9 +12,9 @@ set -euo pipefail
 src="$2/src/sonarmap"
 cd "$src"
 
-# TEMPORARY (issue 11): two public headers still expose nlohmann and are being fixed in parallel by
-# other changes; remove each entry when its header is clean (this script says when).
-allow=(perf/bench_suite.h io/learned_model_file.h)
+# TEMPORARY (issue 11): perf/bench_suite.h still exposes nlohmann and is being fixed in parallel by
+# another change; remove the entry when the header is clean (this script says when).
+allow=(perf/bench_suite.h)
 
 fail=0
 report() { echo "FAIL: $1" >&2; fail=1; }
