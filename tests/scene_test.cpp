@@ -143,6 +143,46 @@ TEST(Scene, HeightFieldRidgeAndExactTriangleDistance) {
   }
 }
 
+// The floor's pruned search (tiles and cells skipped by lower bounds) against every triangle of the
+// same height field, tested as one mesh (Primitive::signedDistance tests every triangle): equal to
+// rounding, for points above, below, beside and outside a bed with dunes and a steep ridge.
+TEST(Scene, HeightFieldDistanceEqualsEveryTriangleSearch) {
+  Scene s;
+  Floor f;
+  f.type = Floor::Type::kHeightField;
+  f.x_min = -7;
+  f.x_max = 9.3;  // not a multiple of the resolution or of the search's tiles
+  f.y_min = -4;
+  f.y_max = 5;
+  f.resolution = 0.3;
+  f.dunes = DuneField{};
+  f.dunes->amplitude = 0.3;
+  f.ridges.push_back({{1, -4}, {2, 5}, 2.5, 3.0});
+  s.setFloor(f);
+  const int nx = static_cast<int>(std::ceil((f.x_max - f.x_min) / f.resolution)) + 1;
+  const int ny = static_cast<int>(std::ceil((f.y_max - f.y_min) / f.resolution)) + 1;
+  const double dx = (f.x_max - f.x_min) / (nx - 1), dy = (f.y_max - f.y_min) / (ny - 1);
+  Primitive mesh;
+  mesh.type = Primitive::Type::kMesh;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const double x = f.x_min + i * dx, y = f.y_min + j * dy;
+      mesh.mesh.vertices.emplace_back(x, y, s.floorHeight(x, y));
+    }
+  for (int j = 0; j + 1 < ny; ++j)
+    for (int i = 0; i + 1 < nx; ++i) {
+      const auto v = [&](int a, int b) { return static_cast<std::uint32_t>(b * nx + a); };
+      mesh.mesh.triangles.push_back({v(i, j), v(i + 1, j), v(i + 1, j + 1)});
+      mesh.mesh.triangles.push_back({v(i, j), v(i + 1, j + 1), v(i, j + 1)});
+    }
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> ux(-9, 11), uy(-6, 7), uz(-3, 8);
+  for (int k = 0; k < 400; ++k) {
+    const Vec3 p(ux(rng), uy(rng), uz(rng));
+    ASSERT_NEAR(s.distanceToSurface(p), std::abs(mesh.signedDistance(p)), 1e-9) << p.transpose();
+  }
+}
+
 TEST(Scene, SurfaceSamplesLieOnSurfacesWithTheRequestedDensity) {
   Scene s;
   Primitive sp;

@@ -364,6 +364,21 @@ void Scene::buildFloorGrid() {
       height_min_ = std::min(height_min_, h);
       height_max_ = std::max(height_max_, h);
     }
+  // Height range of every tile of kFloorTile × kFloorTile cells (floorDistance's pruning).
+  tiles_x_ = (nx_ - 1 + kFloorTile - 1) / kFloorTile;
+  tiles_y_ = (ny_ - 1 + kFloorTile - 1) / kFloorTile;
+  tile_min_.assign(static_cast<size_t>(tiles_x_) * static_cast<size_t>(tiles_y_), kInf);
+  tile_max_.assign(tile_min_.size(), -kInf);
+  for (int j = 0; j + 1 < ny_; ++j)
+    for (int i = 0; i + 1 < nx_; ++i) {
+      const size_t t = static_cast<size_t>(j / kFloorTile) * static_cast<size_t>(tiles_x_) + static_cast<size_t>(i / kFloorTile);
+      for (int b = j; b <= j + 1; ++b)
+        for (int a = i; a <= i + 1; ++a) {
+          const double h = heights_[static_cast<size_t>(b) * static_cast<size_t>(nx_) + static_cast<size_t>(a)];
+          tile_min_[t] = std::min(tile_min_[t], h);
+          tile_max_[t] = std::max(tile_max_[t], h);
+        }
+    }
 }
 
 double Scene::floorHeight(double x, double y) const {
@@ -381,31 +396,57 @@ double Scene::floorHeight(double x, double y) const {
   return h00 + v * (h01 - h00) + u * (h11 - h01);
 }
 
+// Exact distance to the triangulated height field, searched outwards from p's tile. Every tile and
+// every cell has a lower bound (its horizontal distance from p, with p's height outside the tile's or
+// cell's range of heights), and the triangles of a cell are only tested when its bound can still beat
+// the best distance so far. A point above a bed needs a few cells' triangles instead of every cell
+// within its distance: `sonarmap evaluate` classifies every occupied voxel of a map this way.
 double Scene::floorDistance(const Vec3& p) const {
   if (!floor_) return kInf;
   if (floor_->type == Floor::Type::kPlane) return std::abs(p.z() - floor_->z);
   const Floor& f = *floor_;
-  auto vertex = [&](int a, int b) {
-    return Vec3(f.x_min + a * dx_, f.y_min + b * dy_, heights_[static_cast<size_t>(b) * static_cast<size_t>(nx_) + static_cast<size_t>(a)]);
+  auto height = [&](int a, int b) { return heights_[static_cast<size_t>(b) * static_cast<size_t>(nx_) + static_cast<size_t>(a)]; };
+  auto vertex = [&](int a, int b) { return Vec3(f.x_min + a * dx_, f.y_min + b * dy_, height(a, b)); };
+  // Lower bounds are compared squared (std::hypot dominated the search's time).
+  auto square = [](double v) { return v * v; };
+  auto verticalGap = [&](double lo, double hi) { return std::max({0.0, p.z() - hi, lo - p.z()}); };
+  // Squared horizontal distance from p to the cells [i0, i1] × [j0, j1] (inclusive cell indices).
+  auto horizontalGap2 = [&](int i0, int i1, int j0, int j1) {
+    const double x0 = f.x_min + i0 * dx_, x1 = f.x_min + (i1 + 1) * dx_;
+    const double y0 = f.y_min + j0 * dy_, y1 = f.y_min + (j1 + 1) * dy_;
+    return square(std::max({0.0, x0 - p.x(), p.x() - x1})) + square(std::max({0.0, y0 - p.y(), p.y() - y1}));
   };
-  const int ci = std::clamp(static_cast<int>(std::floor((p.x() - f.x_min) / dx_)), 0, nx_ - 2);
-  const int cj = std::clamp(static_cast<int>(std::floor((p.y() - f.y_min) / dy_)), 0, ny_ - 2);
-  const double gap = std::max({0.0, p.z() - height_max_, height_min_ - p.z()});
-  const double cell = std::min(dx_, dy_);
   double best = kInf;
+  auto testCell = [&](int i, int j) {
+    const double h00 = height(i, j), h10 = height(i + 1, j), h11 = height(i + 1, j + 1), h01 = height(i, j + 1);
+    const double lower2 = horizontalGap2(i, i, j, j) +
+                          square(verticalGap(std::min({h00, h10, h11, h01}), std::max({h00, h10, h11, h01})));
+    if (lower2 >= best * best) return;
+    const Vec3 a = vertex(i, j), b = vertex(i + 1, j), c = vertex(i + 1, j + 1), d = vertex(i, j + 1);
+    best = std::min({best, pointTriangleDistance(p, a, b, c), pointTriangleDistance(p, a, c, d)});
+  };
+  const int cells_x = nx_ - 1, cells_y = ny_ - 1;
+  const int ci = std::clamp(static_cast<int>(std::floor((p.x() - f.x_min) / dx_)), 0, cells_x - 1);
+  const int cj = std::clamp(static_cast<int>(std::floor((p.y() - f.y_min) / dy_)), 0, cells_y - 1);
+  testCell(ci, cj);  // a first, usually tight, bound
+  const int ti = ci / kFloorTile, tj = cj / kFloorTile;
+  const double gap = verticalGap(height_min_, height_max_);
+  const double tile_side = kFloorTile * std::min(dx_, dy_);
   for (int k = 0;; ++k) {
-    if (k > 0) {
-      const double lower = std::hypot((k - 1) * cell, gap);
-      if (lower >= best) break;
-    }
-    if (ci - k < 0 && cj - k < 0 && ci + k > nx_ - 2 && cj + k > ny_ - 2) break;
-    for (int j = cj - k; j <= cj + k; ++j) {
-      if (j < 0 || j > ny_ - 2) continue;
-      const bool edge_row = j == cj - k || j == cj + k;
-      for (int i = ci - k; i <= ci + k; i += (edge_row ? 1 : 2 * std::max(k, 1))) {
-        if (i < 0 || i > nx_ - 2) continue;
-        const Vec3 a = vertex(i, j), b = vertex(i + 1, j), c = vertex(i + 1, j + 1), d = vertex(i, j + 1);
-        best = std::min({best, pointTriangleDistance(p, a, b, c), pointTriangleDistance(p, a, c, d)});
+    // Tiles of ring k (Chebyshev distance k from p's tile) are at least (k − 1) tiles away.
+    if (k > 0 && square((k - 1) * tile_side) + square(gap) >= best * best) break;
+    if (ti - k < 0 && tj - k < 0 && ti + k >= tiles_x_ && tj + k >= tiles_y_) break;
+    for (int b = tj - k; b <= tj + k; ++b) {
+      if (b < 0 || b >= tiles_y_) continue;
+      const bool edge_row = b == tj - k || b == tj + k;
+      for (int a = ti - k; a <= ti + k; a += (edge_row ? 1 : 2 * std::max(k, 1))) {
+        if (a < 0 || a >= tiles_x_) continue;
+        const int i0 = a * kFloorTile, i1 = std::min(i0 + kFloorTile, cells_x) - 1;
+        const int j0 = b * kFloorTile, j1 = std::min(j0 + kFloorTile, cells_y) - 1;
+        const size_t t = static_cast<size_t>(b) * static_cast<size_t>(tiles_x_) + static_cast<size_t>(a);
+        if (horizontalGap2(i0, i1, j0, j1) + square(verticalGap(tile_min_[t], tile_max_[t])) >= best * best) continue;
+        for (int j = j0; j <= j1; ++j)
+          for (int i = i0; i <= i1; ++i) testCell(i, j);
       }
     }
   }

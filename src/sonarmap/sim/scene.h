@@ -182,6 +182,11 @@ class Scene final : public eval::GroundTruthGeometry {
   double dx_ = 0, dy_ = 0;
   std::vector<double> heights_;
   double height_min_ = 0, height_max_ = 0;
+  // Height range per tile of kFloorTile × kFloorTile cells: floorDistance skips tiles that cannot
+  // hold the nearest point.
+  static constexpr int kFloorTile = 8;
+  int tiles_x_ = 0, tiles_y_ = 0;
+  std::vector<double> tile_min_, tile_max_;
   std::unique_ptr<Embree> rt_;
 };
 
