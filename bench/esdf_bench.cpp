@@ -1,10 +1,11 @@
 // ESDF and planner on the simulated scenarios (one core: tbb::global_control 1 thread).
 //
-//   BM_EsdfIncremental/<scenario>/<voxel mm>/<local radius m>
+//   BM_EsdfIncremental/<scenario>/<voxel mm>/<local radius m>/<max negative distance mm, 0 = default>
 //       maps the scenario frame by frame (io::runMapping, untimed) and times EsdfMap::update after
 //       every frame; one iteration = the whole mission. Counters: median and worst frame (ms, wall
-//       clock), the median frame's CPU time (ms, this thread), changed voxels per second (class
-//       changes + newly allocated voxels / ESDF wall time), raised and lowered voxels per frame.
+//       clock and CPU time of this thread), changed voxels per second (class changes + newly
+//       allocated voxels / ESDF wall time, and / its CPU time), raised and lowered voxels per frame,
+//       the ESDF's bytes per voxel.
 //   BM_EsdfBatch/<scenario>   EsdfMap::rebuild of the whole 0.1 m map (lakebed: 3 iterations,
 //       bridge: 1); voxels per second of wall clock and of this thread's CPU time (median).
 //   BM_PlanBridge             the bridge passage of docs/esdf_planning.md on that ESDF.
@@ -72,12 +73,13 @@ void BM_EsdfIncremental(benchmark::State& state, const std::string& scenario) {
   const double voxel = static_cast<double>(state.range(0)) / 1000.0;
   esdf::EsdfConfig ec;
   ec.local_radius = static_cast<double>(state.range(1));
+  if (state.range(2) > 0) ec.max_negative_distance = static_cast<double>(state.range(2)) / 1000.0;
   const io::Dataset& d = dataset(scenario);
   for (auto _ : state) {
     std::optional<esdf::EsdfMap> field;
     std::optional<Vec3> last;
     std::vector<double> frame_s, frame_cpu_s;
-    std::uint64_t changed = 0, raised = 0, lowered = 0;
+    std::uint64_t changed = 0, raised = 0, lowered = 0, checked = 0;
     io::MappingRunOptions options;
     options.on_frame = [&](const map::OccupancyMap& m, const io::FrameRecord& f, const Pose& pose) {
       const auto t0 = std::chrono::steady_clock::now();
@@ -90,6 +92,7 @@ void BM_EsdfIncremental(benchmark::State& state, const std::string& scenario) {
       changed += s.changed_voxels;
       raised += s.raised_voxels;
       lowered += s.lowered_voxels;
+      checked += s.blocks_checked;
       frame_cpu_s.push_back(threadCpuSeconds() - c0);
       frame_s.push_back(secondsSince(t0));
     };
@@ -104,14 +107,20 @@ void BM_EsdfIncremental(benchmark::State& state, const std::string& scenario) {
     state.counters["changed_Mvoxels_per_s"] = static_cast<double>(changed) / total / 1e6;
     state.counters["changed_voxels_per_frame"] = static_cast<double>(changed) / static_cast<double>(frame_s.size());
     state.counters["raised_voxels_per_frame"] = static_cast<double>(raised) / static_cast<double>(frame_s.size());
+    state.counters["blocks_checked_per_frame"] = static_cast<double>(checked) / static_cast<double>(frame_s.size());
     state.counters["lowered_voxels_per_frame"] = static_cast<double>(lowered) / static_cast<double>(frame_s.size());
     state.counters["median_frame_cpu_ms"] = 1e3 * median(frame_cpu_s);
+    double cpu_total = 0;
+    for (double s : frame_cpu_s) cpu_total += s;
+    state.counters["worst_frame_cpu_ms"] = 1e3 * *std::max_element(frame_cpu_s.begin(), frame_cpu_s.end());
+    state.counters["changed_Mvoxels_per_cpu_s"] = static_cast<double>(changed) / cpu_total / 1e6;
+    state.counters["bytes_per_voxel"] = static_cast<double>(sizeof(esdf::EsdfVoxel));
   }
 }
 BENCHMARK_CAPTURE(BM_EsdfIncremental, lakebed, std::string("lakebed"))
-    ->Args({100, 0})->Args({50, 0})->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
+    ->Args({100, 0, 0})->Args({100, 0, 5000})->Args({50, 0, 0})->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_EsdfIncremental, bridge, std::string("bridge"))
-    ->Args({100, 0})->Args({100, 10})->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
+    ->Args({100, 0, 0})->Args({100, 10, 0})->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
 
 // A scenario's map at 0.1 m with its track, built once.
 const io::MappingResult& scenarioMap(const std::string& scenario) {

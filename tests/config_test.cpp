@@ -46,6 +46,7 @@ TEST(Config, PrintedDefaultsReloadToTheDefaults) {
   EXPECT_EQ(back.map.clamp_high, map::OccupancyMapConfig{}.clamp_high);
   EXPECT_EQ(back.integrator.preprocess.percentile, PreprocessConfig{}.percentile);
   EXPECT_EQ(back.esdf.max_distance, esdf::EsdfConfig{}.max_distance);
+  EXPECT_EQ(back.esdf.max_negative_distance, esdf::EsdfConfig{}.max_negative_distance);
   EXPECT_EQ(back.esdf.unknown_is_occupied, esdf::EsdfConfig{}.unknown_is_occupied);
   EXPECT_EQ(back.esdf.track_radius, esdf::EsdfConfig{}.track_radius);
   EXPECT_EQ(back.esdf.local_radius, esdf::EsdfConfig{}.local_radius);
@@ -76,7 +77,7 @@ map: {voxel_size_m: 0.05, block_size: 8}
 integrator: {free_space: whole_fov, free_space_log_odds: 0.1}
 navigation: {clock_offset_s: -0.25, max_pose_gap_s: 0.2}
 fusion: {mode: per_sensor_layers}
-esdf: {max_distance_m: 3.5, unknown_is_occupied: false, track_radius_m: 0.75, local_radius_m: 20}
+esdf: {max_distance_m: 3.5, max_negative_distance_m: 1.25, unknown_is_occupied: false, track_radius_m: 0.75, local_radius_m: 20}
 sensors:
   vertical:
     model: {sigma_elevation_deg: 2}
@@ -96,6 +97,7 @@ sensors:
   EXPECT_EQ(c.navigation.clock_offset_s, -0.25);
   EXPECT_EQ(c.fusion, integrate::FusionMode::kPerSensorLayers);
   EXPECT_EQ(c.esdf.max_distance, 3.5);
+  EXPECT_EQ(c.esdf.max_negative_distance, 1.25);
   EXPECT_FALSE(c.esdf.unknown_is_occupied);
   EXPECT_EQ(c.esdf.track_radius, 0.75);
   EXPECT_EQ(c.esdf.local_radius, 20.0);
@@ -141,6 +143,8 @@ TEST(Config, ErrorsNameFileLineAndField) {
   EXPECT_NE(e.find("max_free_log_odds_per_frame"), std::string::npos) << e;
   e = errorOf("esdf: {max_distance_m: 0}\n");
   EXPECT_NE(e.find("esdf.max_distance_m"), std::string::npos) << e;
+  e = errorOf("esdf: {max_negative_distance_m: -1}\n");
+  EXPECT_NE(e.find("esdf.max_negative_distance_m"), std::string::npos) << e;
   e = errorOf("esdf:\n  max_distance: 3\n");
   EXPECT_NE(e.find("max_distance"), std::string::npos) << e;
   EXPECT_NE(e.find("line 2"), std::string::npos) << e;

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <random>
+#include <tuple>
 #include <vector>
 
 #include "sonarmap/esdf/esdf_map.h"
@@ -79,10 +80,12 @@ struct Reference {
   }
 
   // Signed brute-force distance: ± the distance D to the nearest voxel centre of the other class,
-  // less half a voxel; ±max where there is none within max.
-  double distance(const Index3& v, double max_distance) {
+  // less half a voxel; ±max where there is none within max (max: `max_distance` on the free side,
+  // `max_negative` inside obstacles, where the field is computed only that far).
+  double distance(const Index3& v, double max_distance, double max_negative) {
     const bool cls = at(v);
-    const auto r = static_cast<std::int64_t>(std::ceil(max_distance / voxel));
+    const double max = cls ? max_negative : max_distance;
+    const auto r = static_cast<std::int64_t>(std::ceil(max / voxel));
     double best2 = std::numeric_limits<double>::infinity();
     for (std::int64_t z = v.z() - r; z <= v.z() + r; ++z)
       for (std::int64_t y = v.y() - r; y <= v.y() + r; ++y)
@@ -93,7 +96,7 @@ struct Reference {
           best2 = std::min(best2, static_cast<double>((u - v).squaredNorm()));
         }
     // The ESDF's convention: the distance to the class boundary, D − ½ voxel.
-    const double d = best2 * voxel * voxel <= max_distance * max_distance ? (std::sqrt(best2) - 0.5) * voxel : max_distance;
+    const double d = best2 * voxel * voxel <= max * max ? std::min(max, (std::sqrt(best2) - 0.5) * voxel) : max;
     return cls ? -d : d;
   }
 };
@@ -115,7 +118,7 @@ Comparison compareWithBruteForce(const EsdfMap& e, const map::OccupancyMap& m, c
   // Every occupancy block has its ESDF block.
   for (const auto& [bi, b] : m.layer().blocks()) EXPECT_NE(e.layer().findBlock(bi), nullptr) << what;
   e.layer().forEachVoxel([&](const Index3& v, const esdf::EsdfVoxel&) {
-    const double truth = ref.distance(v, cfg.max_distance);
+    const double truth = ref.distance(v, cfg.max_distance, std::min(cfg.max_negative_distance, cfg.max_distance));
     const double got = e.distance(v);
     const double err = std::abs(got - truth);
     ++c.voxels;
@@ -154,7 +157,17 @@ map::OccupancyMapConfig smallMap() {
   return mc;
 }
 
-class RandomMaps : public ::testing::TestWithParam<bool> {};
+// Parameters: unknown space is an obstacle; the negative side is capped (max_negative_distance 0.5 m
+// = 2 voxels, the default contract's shape) or computed as far as the free side (the cap ≥ max_distance).
+class RandomMaps : public ::testing::TestWithParam<std::tuple<bool, bool>> {
+ protected:
+  bool unknownIsOccupied() const { return std::get<0>(GetParam()); }
+  // Sets the unknown switch and the cap (after max_distance is set).
+  void configure(EsdfConfig& cfg) const {
+    cfg.unknown_is_occupied = unknownIsOccupied();
+    cfg.max_negative_distance = std::get<1>(GetParam()) ? 0.5 : cfg.max_distance;
+  }
+};
 
 TEST_P(RandomMaps, BatchEqualsBruteForce) {
   for (int seed = 0; seed < 4; ++seed) {
@@ -166,8 +179,8 @@ TEST_P(RandomMaps, BatchEqualsBruteForce) {
         for (int x = 0; x < 3; ++x)
           if (!(x == 1 && y == 1 && z == 0)) randomBlock(m, Index3(x, y, z), rng, 0.01 + 0.01 * seed, 0.05 * seed);
     EsdfConfig cfg;
-    cfg.unknown_is_occupied = GetParam();
     cfg.max_distance = 1.5;  // 6 voxels
+    configure(cfg);
     cfg.track_radius = 0.6;
     EsdfMap e(m, cfg);
     const std::vector<std::pair<Vec3, Vec3>> track = {{Vec3(0.3, 0.4, 1.1), Vec3(5.5, 3.1, 2.9)}};
@@ -183,8 +196,8 @@ TEST_P(RandomMaps, IncrementalEqualsBruteForceAsObstaclesAppearAndDisappear) {
   std::mt19937 rng(7);
   map::OccupancyMap m(smallMap());
   EsdfConfig cfg;
-  cfg.unknown_is_occupied = GetParam();
   cfg.max_distance = 1.5;
+  configure(cfg);
   cfg.track_radius = 0.5;
   EsdfMap e(m, cfg);
   std::vector<std::pair<Vec3, Vec3>> track;
@@ -247,11 +260,11 @@ TEST_P(RandomMaps, NewBlocksOfTheUnallocatedClassEqualBruteForce) {
   std::mt19937 rng(23);
   map::OccupancyMap m(smallMap());
   EsdfConfig cfg;
-  cfg.unknown_is_occupied = GetParam();
   cfg.max_distance = 1.5;
+  configure(cfg);
   cfg.track_radius = 0.5;
   EsdfMap e(m, cfg);
-  const Cls other = GetParam() ? Cls::kFree : Cls::kOccupied;  // the class unallocated space is not
+  const Cls other = unknownIsOccupied() ? Cls::kFree : Cls::kOccupied;  // the class unallocated space is not
   std::vector<Index3> touched;
   randomBlock(m, Index3(0, 0, 0), rng, 0.02, 0.3);
   touched.emplace_back(0, 0, 0);
@@ -281,6 +294,39 @@ TEST_P(RandomMaps, NewBlocksOfTheUnallocatedClassEqualBruteForce) {
   }
 }
 
+// A new block entirely of the class unallocated space is not: the voxels beside it had their parents
+// in it while it was unallocated, and are raised through its shell (EsdfMap::queueShell); a new
+// block entirely of the unallocated class then sits beside it and only takes values from outside.
+TEST_P(RandomMaps, NewBlocksRaiseAndFillFromTheirShell) {
+  map::OccupancyMap m(smallMap());
+  EsdfConfig cfg;
+  cfg.max_distance = 1.5;
+  configure(cfg);
+  EsdfMap e(m, cfg);
+  const Cls same = unknownIsOccupied() ? Cls::kOccupied : Cls::kFree;  // the class unallocated space has
+  const Cls other = unknownIsOccupied() ? Cls::kFree : Cls::kOccupied;
+  auto fill = [&](const Index3& bi, Cls c) {
+    const Index3 o = m.layer().blockOrigin(bi);
+    for (int z = 0; z < 8; ++z)
+      for (int y = 0; y < 8; ++y)
+        for (int x = 0; x < 8; ++x) setVoxel(m, o + Index3(x, y, z), c);
+  };
+  fill(Index3(0, 0, 0), other);
+  e.update({Index3(0, 0, 0)});
+  compareWithBruteForce(e, m, {}, "one block");
+  const Index3 face(7, 3, 3);  // beside the next block, its parent there
+  EXPECT_NEAR(std::abs(e.distance(face)), 0.5 * 0.25, 1e-9);
+  fill(Index3(1, 0, 0), other);
+  e.update({Index3(1, 0, 0)});
+  compareWithBruteForce(e, m, {}, "a block of the other class beside it");
+  EXPECT_GT(std::abs(e.distance(face)), 1.5 * 0.25);  // raised: the nearest other class is 4 voxels away
+  // Entirely of the unallocated class, beside both: values from their shell only.
+  m.layer().allocateBlock(Index3(0, 1, 0));
+  fill(Index3(1, 1, 0), same);
+  e.update({Index3(0, 1, 0), Index3(1, 1, 0)});
+  compareWithBruteForce(e, m, {}, "blocks of the unallocated class beside them");
+}
+
 // The default lower wave (block by block) against the plain reference order (nearest first
 // incrementally, one FIFO in batch): on the same maps both equal the brute force, and each other to
 // the tolerance, batch and incremental, as obstacles appear and disappear.
@@ -288,8 +334,8 @@ TEST_P(RandomMaps, BlockOrderEqualsTheReferenceOrder) {
   std::mt19937 rng(41);
   map::OccupancyMap m(smallMap());
   EsdfConfig fast_cfg;
-  fast_cfg.unknown_is_occupied = GetParam();
   fast_cfg.max_distance = 1.5;
+  configure(fast_cfg);
   fast_cfg.track_radius = 0.5;
   EsdfConfig ref_cfg = fast_cfg;
   ref_cfg.reference_order = true;
@@ -330,8 +376,9 @@ TEST_P(RandomMaps, BlockOrderEqualsTheReferenceOrder) {
   compareWithBruteForce(ref_batch, m, track, "reference order, batch");
 }
 
-INSTANTIATE_TEST_SUITE_P(UnknownIsOccupied, RandomMaps, ::testing::Bool(),
-                         [](const auto& p) { return p.param ? std::string("UnknownOccupied") : std::string("UnknownFree"); });
+INSTANTIATE_TEST_SUITE_P(UnknownIsOccupied, RandomMaps, ::testing::Combine(::testing::Bool(), ::testing::Bool()), [](const auto& p) {
+  return std::string(std::get<0>(p.param) ? "UnknownOccupied" : "UnknownFree") + (std::get<1>(p.param) ? "NegativeCapped" : "NegativeFull");
+});
 
 // A fully observed box of voxels: classes from a predicate on the voxel centre.
 template <class Inside>
@@ -355,41 +402,55 @@ TEST(Esdf, DistancesToASphereMatchTheClosedForm) {
   const Vec3 centre(0.03, -0.02, 0.01);
   const map::OccupancyMap m = observedBox(voxel, Vec3::Constant(-2.4), Vec3::Constant(2.4),
                                           [&](const Vec3& c) { return (c - centre).norm() <= radius; });
-  EsdfConfig cfg;
-  cfg.unknown_is_occupied = false;  // the box's outside is not an obstacle
-  cfg.max_distance = 1.5;
-  EsdfMap e(m, cfg);
-  e.rebuild();
-  size_t checked = 0;
-  m.layer().forEachVoxel([&](const Index3& v, const map::OccupancyVoxel&) {
-    const Vec3 c = m.layer().voxelCentre(v);
-    const double truth = (c - centre).norm() - radius;  // signed distance to the sphere
-    if (std::abs(truth) > cfg.max_distance - 0.2 || (c.array().abs() > 2.2).any()) return;
-    EXPECT_NEAR(e.distance(v), truth, tolerance(truth, voxel)) << c.transpose();
-    ++checked;
-  });
-  EXPECT_GT(checked, 10000u);
+  // Inside the sphere: computed as deep as outside (the cap at max_distance), and capped at the
+  // default max_negative_distance (0.5 m of the 0.8 m radius): then the closed form clamped there.
+  for (const double cap : {1.5, EsdfConfig{}.max_negative_distance}) {
+    SCOPED_TRACE("max_negative_distance " + std::to_string(cap));
+    EsdfConfig cfg;
+    cfg.unknown_is_occupied = false;  // the box's outside is not an obstacle
+    cfg.max_distance = 1.5;
+    cfg.max_negative_distance = cap;
+    EsdfMap e(m, cfg);
+    e.rebuild();
+    size_t checked = 0, clamped = 0;
+    m.layer().forEachVoxel([&](const Index3& v, const map::OccupancyVoxel&) {
+      const Vec3 c = m.layer().voxelCentre(v);
+      const double truth = (c - centre).norm() - radius;  // signed distance to the sphere
+      if (std::abs(truth) > cfg.max_distance - 0.2 || (c.array().abs() > 2.2).any()) return;
+      EXPECT_NEAR(e.distance(v), std::max(truth, -cap), tolerance(truth, voxel)) << c.transpose();
+      ++checked;
+      clamped += truth < -cap - voxel;
+    });
+    EXPECT_GT(checked, 10000u);
+    if (cap < radius) {
+      EXPECT_GT(clamped, 20u);  // the clamp was exercised: a ball of radius 0.2 m holds ~33 voxels
+    }
+  }
 }
 
 TEST(Esdf, DistancesToAPlaneMatchTheClosedForm) {
   const double voxel = 0.1, z0 = -0.43;
   const map::OccupancyMap m = observedBox(voxel, Vec3(-1.6, -1.6, -2.0), Vec3(1.6, 1.6, 2.0), [&](const Vec3& c) { return c.z() < z0; });
-  EsdfConfig cfg;
-  cfg.unknown_is_occupied = false;
-  cfg.max_distance = 5.0;
-  EsdfMap e(m, cfg);
-  e.rebuild();
-  size_t checked = 0;
-  m.layer().forEachVoxel([&](const Index3& v, const map::OccupancyVoxel& o) {
-    if (o.observations == 0) return;  // the blocks reach beyond the box: the plane ends at the box
-    const Vec3 c = m.layer().voxelCentre(v);
-    const double truth = c.z() - z0;
-    // Near the box's sides and bottom the unobserved (here: free) space beyond them is nearer than the plane.
-    if (std::min(1.55 - std::max(std::abs(c.x()), std::abs(c.y())), c.z() + 1.95) < std::abs(truth) + voxel) return;
-    EXPECT_NEAR(e.distance(v), truth, tolerance(truth, voxel)) << c.transpose();
-    ++checked;
-  });
-  EXPECT_GT(checked, 5000u);
+  for (const double cap : {5.0, EsdfConfig{}.max_negative_distance}) {  // as in the sphere test
+    SCOPED_TRACE("max_negative_distance " + std::to_string(cap));
+    EsdfConfig cfg;
+    cfg.unknown_is_occupied = false;
+    cfg.max_distance = 5.0;
+    cfg.max_negative_distance = cap;
+    EsdfMap e(m, cfg);
+    e.rebuild();
+    size_t checked = 0;
+    m.layer().forEachVoxel([&](const Index3& v, const map::OccupancyVoxel& o) {
+      if (o.observations == 0) return;  // the blocks reach beyond the box: the plane ends at the box
+      const Vec3 c = m.layer().voxelCentre(v);
+      const double truth = c.z() - z0;
+      // Near the box's sides and bottom the unobserved (here: free) space beyond them is nearer than the plane.
+      if (std::min(1.55 - std::max(std::abs(c.x()), std::abs(c.y())), c.z() + 1.95) < std::abs(truth) + voxel) return;
+      EXPECT_NEAR(e.distance(v), std::max(truth, -cap), tolerance(truth, voxel)) << c.transpose();
+      ++checked;
+    });
+    EXPECT_GT(checked, 5000u);
+  }
 }
 
 TEST(Esdf, GradientPointsAwayFromTheNearestObstacle) {

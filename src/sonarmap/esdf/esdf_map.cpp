@@ -12,6 +12,8 @@ namespace sonarmap::esdf {
 void EsdfConfig::validate() const {
   auto bad = [](const std::string& field, const std::string& why) { throw std::invalid_argument("esdf." + field + ": " + why); };
   if (!(max_distance > 0.0) || !std::isfinite(max_distance)) bad("max_distance_m", "must be positive and finite");
+  if (!(max_negative_distance > 0.0) || !std::isfinite(max_negative_distance))
+    bad("max_negative_distance_m", "must be positive and finite");
   if (!(track_radius >= 0.0) || !std::isfinite(track_radius)) bad("track_radius_m", "must be finite and >= 0");
   if (!(local_radius >= 0.0) || !std::isfinite(local_radius)) bad("local_radius_m", "must be finite and >= 0 (0 = everywhere)");
 }
@@ -34,6 +36,9 @@ EsdfMap::EsdfMap(const map::OccupancyMap& occupancy, const EsdfConfig& config)
   const double cells = config_.max_distance / layer_.voxelSize();
   if (cells > 32000.0) throw std::invalid_argument("esdf.max_distance_m: more than 32000 voxels (parent offsets are 16-bit)");
   max_dist2_ = static_cast<std::int32_t>(std::floor(cells * cells));
+  max_negative_ = std::min(config_.max_negative_distance, config_.max_distance);
+  const double neg_cells = max_negative_ / layer_.voxelSize();
+  max_neg_dist2_ = static_cast<std::int32_t>(std::floor(neg_cells * neg_cells));
   while ((1 << shift_) < layer_.blockSize()) ++shift_;
   const int n = layer_.blockSize();
   size_t k = 0;
@@ -143,13 +148,6 @@ bool EsdfMap::classAtOffset(std::uint32_t slot, std::uint32_t local, const std::
   return slots_[ns].block->voxels()[static_cast<size_t>((x & mask) | ((y & mask) << shift_) | ((z & mask) << (2 * shift_)))].obstacle();
 }
 
-bool EsdfMap::classOf(const map::OccupancyVoxel* v, const EsdfVoxel* stored) const {
-  if (stored && stored->onTrack()) return false;
-  const map::Occupancy c = v ? occupancy_->classify(*v) : map::Occupancy::kUnknown;
-  if (c == map::Occupancy::kOccupied) return true;
-  if (c == map::Occupancy::kFree) return false;
-  return config_.unknown_is_occupied;
-}
 
 bool EsdfMap::isObstacle(const Index3& voxel) const {
   return classOf(occupancy_->layer().findVoxel(voxel), layer_.findVoxel(voxel));
@@ -194,6 +192,39 @@ void EsdfMap::beginWave() {
   current_bucket_ = 0;
 }
 
+void EsdfMap::queueShell(std::uint32_t slot, std::vector<Item>& cleared) {
+  const int n = layer_.blockSize();
+  const Slot& s = slots_[slot];
+  for (int bz = -1; bz <= 1; ++bz)
+    for (int by = -1; by <= 1; ++by)
+      for (int bx = -1; bx <= 1; ++bx) {
+        const int k = neighbourIndex(bx, by, bz);
+        const std::uint32_t ns = s.neighbours[static_cast<size_t>(k)];
+        if (k == kSelf || ns == kNoSlot) continue;
+        // In the neighbour block, the layer that touches this one: coordinate n − 1 towards −1, 0
+        // towards +1, every coordinate along a shared face or edge.
+        auto range = [n](int b) { return b < 0 ? std::pair{n - 1, n} : (b > 0 ? std::pair{0, 1} : std::pair{0, n}); };
+        const auto [x0, x1] = range(bx);
+        const auto [y0, y1] = range(by);
+        const auto [z0, z1] = range(bz);
+        std::vector<EsdfVoxel>& voxels = slots_[ns].block->voxels();
+        for (int z = z0; z < z1; ++z)
+          for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x) {
+              const auto l = static_cast<std::uint32_t>(x | (y << shift_) | (z << (2 * shift_)));
+              EsdfVoxel& u = voxels[l];
+              if (u.mark == cleared_mark_ || u.mark == queued_mark_ || !u.hasParent()) continue;
+              if (classAtOffset(ns, l, u.parent) == u.obstacle()) {
+                clear(u);
+                cleared.push_back({ns, l, EsdfVoxel::kNone});
+              } else {
+                u.mark = queued_mark_;
+                push(ns, l, u.dist2());
+              }
+            }
+      }
+}
+
 void EsdfMap::push(std::uint32_t slot, std::uint32_t local, std::int32_t d2) {
   if (by_block_) {
     Slot& s = slots_[slot];
@@ -224,7 +255,7 @@ void EsdfMap::raiseAndSeed(std::vector<Item>& cleared, bool raise) {
     const Item item = cleared[head];
     EsdfVoxel& self = voxel(item.slot, item.local);
     const bool cls = self.obstacle();
-    std::int32_t best = self.dist2;
+    std::int32_t best = self.dist2();
     const Step* best_o = nullptr;
     forEachNeighbour(item.slot, item.local, [&](std::uint32_t ns, std::uint32_t nl, const Step& o) {
       if (ns == kNoSlot) {
@@ -241,20 +272,17 @@ void EsdfMap::raiseAndSeed(std::vector<Item>& cleared, bool raise) {
           best_o = &o;
         }
       }
-      if (!raise || u.mark == cleared_mark_ || u.mark == queued_mark_ || u.dist2 == EsdfVoxel::kNone) return;
+      if (!raise || u.mark == cleared_mark_ || u.mark == queued_mark_ || !u.hasParent()) return;
       if (classAtOffset(ns, nl, u.parent) == u.obstacle()) {
         clear(u);
         cleared.push_back({ns, nl, EsdfVoxel::kNone});
       } else {
         u.mark = queued_mark_;
-        push(ns, nl, u.dist2);
+        push(ns, nl, u.dist2());
       }
     });
     if (!best_o) continue;
-    self.dist2 = best;
-    self.parent[0] = static_cast<std::int16_t>(best_o->dx);
-    self.parent[1] = static_cast<std::int16_t>(best_o->dy);
-    self.parent[2] = static_cast<std::int16_t>(best_o->dz);
+    self.setParent(best_o->dx, best_o->dy, best_o->dz);
     push(item.slot, item.local, best);
   }
 }
@@ -265,6 +293,7 @@ void EsdfMap::expand(std::uint32_t slot, std::uint32_t local, EsdfUpdateStats& s
   EsdfVoxel& self = voxel(slot, local);
   self.mark = expanded_mark_;
   const bool cls = self.obstacle();
+  const std::int32_t limit = cls ? max_neg_dist2_ : max_dist2_;
   const std::int16_t px0 = self.parent[0], py0 = self.parent[1], pz0 = self.parent[2];
   forEachNeighbour(slot, local, [&](std::uint32_t ns, std::uint32_t nl, const Step& o) {
     if (ns == kNoSlot) return;
@@ -273,21 +302,15 @@ void EsdfMap::expand(std::uint32_t slot, std::uint32_t local, EsdfUpdateStats& s
       // The same parent, seen from the neighbour: parent − neighbour = parent offset − step.
       const int px = px0 - o.dx, py = py0 - o.dy, pz = pz0 - o.dz;
       const std::int32_t d2 = px * px + py * py + pz * pz;
-      if (d2 >= w.dist2 || d2 > max_dist2_) return;
-      w.dist2 = d2;
-      w.parent[0] = static_cast<std::int16_t>(px);
-      w.parent[1] = static_cast<std::int16_t>(py);
-      w.parent[2] = static_cast<std::int16_t>(pz);
+      if (d2 > limit || d2 >= w.dist2()) return;
+      w.setParent(px, py, pz);
     } else {
-      if (o.d2 >= w.dist2) return;
-      w.dist2 = o.d2;
-      w.parent[0] = static_cast<std::int16_t>(-o.dx);
-      w.parent[1] = static_cast<std::int16_t>(-o.dy);
-      w.parent[2] = static_cast<std::int16_t>(-o.dz);
+      if (o.d2 >= w.dist2()) return;
+      w.setParent(-o.dx, -o.dy, -o.dz);
     }
     ++stats.lowered_voxels;
     w.mark = 0;
-    push(ns, nl, w.dist2);
+    push(ns, nl, w.dist2());
   });
 }
 
@@ -300,7 +323,7 @@ void EsdfMap::lower(EsdfUpdateStats& stats) {
     for (size_t i = 0; i < bucket.size(); ++i) {
       const Item item = bucket[i];  // a copy: pushes into this bucket may reallocate it
       const EsdfVoxel& self = voxel(item.slot, item.local);
-      if (self.dist2 != item.d2 || self.mark == expanded_mark_) continue;
+      if (self.dist2() != item.d2 || self.mark == expanded_mark_) continue;
       expand(item.slot, item.local, stats);
     }
     bucket.clear();
@@ -414,6 +437,7 @@ EsdfUpdateStats EsdfMap::process(bool everywhere, const std::optional<Vec3>& veh
   std::sort(work.begin(), work.end(), lexLess);
   beginWave();
   std::vector<Item> changed;
+  std::vector<std::uint32_t> fresh_slots;
   for (const Index3& bi : work) {
     const auto* occupancy_block = occupancy_->layer().findBlock(bi);
     std::uint32_t slot = findSlot(bi);
@@ -427,38 +451,42 @@ EsdfUpdateStats EsdfMap::process(bool everywhere, const std::optional<Vec3>& veh
     }
     ++stats.blocks_checked;
     std::vector<EsdfVoxel>& voxels = slots_[slot].block->voxels();
+    const map::OccupancyVoxel* occupancy_voxels = occupancy_block ? occupancy_block->voxels().data() : nullptr;
     for (size_t local = 0; local < voxels.size(); ++local) {
       EsdfVoxel& e = voxels[local];
-      const bool cls = classOf(occupancy_block ? &occupancy_block->voxels()[local] : nullptr, &e);
+      const bool cls = classOf(occupancy_voxels ? &occupancy_voxels[local] : nullptr, &e);
       const bool class_changed = cls != (fresh ? virtualClass() : e.obstacle());
       if (!fresh && !class_changed) continue;
       e.setObstacle(cls);
       clear(e);
       ++stats.changed_voxels;
       // A new block's voxel of the class it had while unallocated changes no parent elsewhere: it
-      // only needs its own value. Inside the block its neighbours are all cleared, so it has nothing
-      // to raise or queue, and is seeded by its changed neighbours (raiseAndSeed): it stays out of
-      // the list. On the block's faces it borders valid voxels, which must be queued.
-      if (class_changed || onBlockFace(static_cast<std::uint32_t>(local)))
-        changed.push_back({slot, static_cast<std::uint32_t>(local), EsdfVoxel::kNone});
+      // only needs its own value, which the lower wave brings from its changed neighbours and from
+      // the valid voxels around the block (queueShell): it stays out of the list.
+      if (class_changed) changed.push_back({slot, static_cast<std::uint32_t>(local), EsdfVoxel::kNone});
     }
+    if (fresh) fresh_slots.push_back(slot);
   }
-  if (!changed.empty()) propagate(changed, true, stats);
+  // After every class is final: the voxels around the new blocks (the new blocks' own faces did this
+  // through 26 neighbours each, ~35 k visits per block, for mostly unknown blocks with nothing to pass).
+  for (const std::uint32_t slot : fresh_slots) queueShell(slot, changed);
+  propagate(changed, true, stats);
   return stats;
 }
 
 double EsdfMap::distance(const Index3& voxel) const {
   const EsdfVoxel* e = layer_.findVoxel(voxel);
   if (!e) return virtualClass() ? -config_.max_distance : config_.max_distance;
+  const double limit = e->obstacle() ? max_negative_ : config_.max_distance;
   const double sign = e->obstacle() ? -1.0 : 1.0;
-  if (e->dist2 == EsdfVoxel::kNone) return sign * config_.max_distance;
+  if (!e->hasParent()) return sign * limit;
   const double v = layer_.voxelSize();
-  return sign * std::min(config_.max_distance, (std::sqrt(static_cast<double>(e->dist2)) - 0.5) * v);
+  return sign * std::min(limit, (std::sqrt(static_cast<double>(e->dist2())) - 0.5) * v);
 }
 
 std::optional<Index3> EsdfMap::parent(const Index3& voxel) const {
   const EsdfVoxel* e = layer_.findVoxel(voxel);
-  if (!e || e->dist2 == EsdfVoxel::kNone) return std::nullopt;
+  if (!e || !e->hasParent()) return std::nullopt;
   return Index3(voxel.x() + e->parent[0], voxel.y() + e->parent[1], voxel.z() + e->parent[2]);
 }
 

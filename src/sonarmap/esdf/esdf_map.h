@@ -15,8 +15,11 @@
 // other class (its parent), a free voxel holds +(D − ½ voxel) and an obstacle voxel −(D − ½ voxel):
 // the distance to the boundary between the two classes, zero half-way between a free and an
 // obstacle voxel (Voxblox's convention), so the true distance to a surface that cuts the obstacle
-// voxels is within about half a voxel diagonal of the value. Up to `max_distance`; beyond it
-// ±max_distance and no parent.
+// voxels is within about half a voxel diagonal of the value. Up to `max_distance` on the free side
+// and `max_negative_distance` inside obstacles (default 0.5 m: the planner needs only the sign there,
+// and computing the unknown inside of every new block 5 m deep was most of each frame's work);
+// beyond them +max_distance / −max_negative_distance and no parent. The class (the sign) is exact
+// everywhere.
 //
 // Algorithm: full Euclidean distances by parent propagation (each voxel keeps the offset to its
 // nearest voxel of the other class; a neighbour inherits that parent when it is nearer than its
@@ -49,6 +52,12 @@ struct EsdfConfig {
   // m; distances are computed up to this (beyond: ±max_distance). 5 m covers the clearance a
   // vehicle of 0.5 m needs plus room for planning cost terms, and bounds every wave.
   double max_distance = 5.0;
+  // m; inside obstacles (occupied and, by default, unknown space) distances are computed only up to
+  // this (beyond: −max_negative_distance, the sign is always right; at most max_distance). The
+  // planner needs only the sign there (a state is valid at ≥ radius + margin > 0), and the negative
+  // side is where most of each frame's work went: the unknown inside of newly allocated blocks, each
+  // voxel recomputed to the free space within max_distance (docs/esdf_planning.md, Speed).
+  double max_negative_distance = 0.5;
   // Unknown space (never observed, or neither occupied nor free) counts as an obstacle: an
   // underwater vehicle must not plan through water nobody saw (mav_voxblox_planning is optimistic).
   bool unknown_is_occupied = true;
@@ -70,21 +79,34 @@ struct EsdfConfig {
   void validate() const;  // throws std::invalid_argument naming the field ("esdf.max_distance_m: …")
 };
 
-// 12 bytes per voxel: the field, the class and the waves' bookkeeping together (a separate
-// bookkeeping array cost a second cache miss per visited voxel).
+// 8 bytes per voxel: the parent offset, the class and the waves' bookkeeping together (a separate
+// bookkeeping array cost a second cache miss per visited voxel). The squared distance is not stored
+// but recomputed from the offset (three multiplications, on the cache line already loaded; storing it
+// made the voxel 12 bytes and each wave's footprint 1.5× larger).
 struct EsdfVoxel {
-  static constexpr std::int32_t kNone = std::numeric_limits<std::int32_t>::max();
+  static constexpr std::int16_t kNoParent = std::numeric_limits<std::int16_t>::min();  // parent[0] without a parent
+  // dist2() without a parent: 32768², more than any computed squared distance (≤ 32000²).
+  static constexpr std::int32_t kNone = std::int32_t{1} << 30;
   static constexpr std::uint8_t kObstacle = 1;  // flags: the class the field was computed for
   static constexpr std::uint8_t kOnTrack = 2;   // flags: within track_radius of the vehicle's track
-  std::int32_t dist2 = kNone;             // squared distance to the parent, voxels²; kNone: none within max
-  std::int16_t parent[3] = {0, 0, 0};     // parent − this voxel, voxels (valid when dist2 != kNone)
-  std::uint8_t flags = 0;                 // kObstacle | kOnTrack
-  std::uint8_t mark = 0;                  // the wave epoch that last cleared, queued or expanded it (EsdfMap)
+  std::int16_t parent[3] = {kNoParent, 0, 0};  // parent − this voxel, voxels; kNoParent: none within range
+  std::uint8_t flags = 0;                      // kObstacle | kOnTrack
+  std::uint8_t mark = 0;                       // the wave epoch that last cleared, queued or expanded it (EsdfMap)
   bool obstacle() const { return (flags & kObstacle) != 0; }
   bool onTrack() const { return (flags & kOnTrack) != 0; }
+  bool hasParent() const { return parent[0] != kNoParent; }
+  // Squared distance to the parent, voxels²; kNone without one.
+  constexpr std::int32_t dist2() const { return parent[0] * parent[0] + parent[1] * parent[1] + parent[2] * parent[2]; }
+  void setParent(int dx, int dy, int dz) {
+    parent[0] = static_cast<std::int16_t>(dx);
+    parent[1] = static_cast<std::int16_t>(dy);
+    parent[2] = static_cast<std::int16_t>(dz);
+  }
+  void resetParent() { setParent(kNoParent, 0, 0); }
   void setObstacle(bool o) { flags = static_cast<std::uint8_t>((flags & ~kObstacle) | (o ? kObstacle : 0)); }
 };
-static_assert(sizeof(EsdfVoxel) == 12);
+static_assert(sizeof(EsdfVoxel) == 8);
+static_assert(EsdfVoxel{}.dist2() == EsdfVoxel::kNone);
 
 struct EsdfUpdateStats {
   std::uint64_t blocks_checked = 0;    // blocks whose classes were compared
@@ -128,7 +150,8 @@ class EsdfMap {
   // The voxel's class for the current occupancy map and track (what the field should be built for).
   bool isObstacle(const Index3& voxel) const;
 
-  // Signed distance (m) of the voxel containing p: ±max_distance where nothing is within range;
+  // Signed distance (m) of the voxel containing p: +max_distance / −max_negative_distance where
+  // nothing of the other class is within range;
   // outside the allocated blocks the unknown class's extreme (−max_distance when unknown is occupied).
   double distance(const Vec3& p) const { return distance(layer_.pointToVoxel(p)); }
   double distance(const Index3& voxel) const;
@@ -184,12 +207,17 @@ class EsdfMap {
   // The stored class of the voxel at `offset` (voxels) from (slot, local); unallocated → virtual.
   bool classAtOffset(std::uint32_t slot, std::uint32_t local, const std::int16_t offset[3]) const;
 
-  bool classOf(const map::OccupancyVoxel* occupancy, const EsdfVoxel* stored) const;  // nullptr: unallocated
+  // nullptr: unallocated. Inline: called for every voxel of every touched block.
+  bool classOf(const map::OccupancyVoxel* occupancy, const EsdfVoxel* stored) const {
+    if (stored && stored->onTrack()) return false;
+    const map::Occupancy c = occupancy ? occupancy_->classify(*occupancy) : map::Occupancy::kUnknown;
+    return c == map::Occupancy::kOccupied || (c == map::Occupancy::kUnknown && config_.unknown_is_occupied);
+  }
   bool virtualClass() const { return config_.unknown_is_occupied; }
   EsdfUpdateStats process(bool everywhere, const std::optional<Vec3>& vehicle);
-  // Marks a reset voxel (dist2 = kNone) as cleared by this wave.
+  // Marks a reset voxel (no parent) as cleared by this wave.
   void clear(EsdfVoxel& v) {
-    v.dist2 = EsdfVoxel::kNone;
+    v.resetParent();
     v.mark = cleared_mark_;
   }
   // 1. From the cleared voxels in `cleared` (when `raise`: spreading to every voxel whose parent changed
@@ -201,11 +229,17 @@ class EsdfMap {
   void expand(std::uint32_t slot, std::uint32_t local, EsdfUpdateStats& stats);
   void push(std::uint32_t slot, std::uint32_t local, std::int32_t d2);
   void beginWave();
+  // The voxels of allocated blocks that touch the new block `slot` (its one-voxel shell): a valid
+  // one passes its value into the block (queued); one whose parent has its own class now is cleared
+  // into `cleared` (the raise); see process().
+  void queueShell(std::uint32_t slot, std::vector<Item>& cleared);
 
   const map::OccupancyMap* occupancy_;
   EsdfConfig config_;
   map::BlockLayer<EsdfVoxel> layer_;
-  std::int32_t max_dist2_ = 0;
+  std::int32_t max_dist2_ = 0;      // voxels², free side (max_distance)
+  std::int32_t max_neg_dist2_ = 0;  // voxels², obstacle side (max_negative_distance)
+  double max_negative_ = 0;         // m, min(max_negative_distance, max_distance)
   int shift_ = 0;  // log2(block size)
   std::array<Step, 26> steps_{};  // the 26-neighbourhood
   std::array<FaceSteps, 27> face_steps_{};

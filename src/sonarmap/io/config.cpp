@@ -135,6 +135,8 @@ std::vector<Field> mapperFields(const engine::MapperConfig& m) {
 std::vector<Field> esdfFields(const esdf::EsdfConfig& e) {
   return {
       {"max_distance_m", e.max_distance, "m, distances are computed up to this (beyond: +/- this); bounds every wave"},
+      {"max_negative_distance_m", e.max_negative_distance,
+       "m, inside obstacles and unknown space only this deep (beyond: -this; the sign is exact); the planner needs only the sign there"},
       {"unknown_is_occupied", e.unknown_is_occupied, "unknown (never observed) space counts as an obstacle: no plan through water nobody saw"},
       {"track_radius_m", e.track_radius, "m, voxels this close to the vehicle's track are free (the vehicle was there; frees the blind zone)"},
       {"local_radius_m", e.local_radius, "m, > 0: each frame updates only changed blocks this close to the vehicle (the rest before writing); 0 = everywhere"},
@@ -366,6 +368,7 @@ MappingConfig parseMappingConfigNode(const YAML::Node& root, const std::string& 
     const std::string ctx = context + ": esdf";
     requireKeysOf(n, esdfFields(c.esdf), ctx);
     c.esdf.max_distance = readDouble(n, "max_distance_m", ctx, c.esdf.max_distance);
+    c.esdf.max_negative_distance = readDouble(n, "max_negative_distance_m", ctx, c.esdf.max_negative_distance);
     c.esdf.unknown_is_occupied = readBool(n, "unknown_is_occupied", ctx, c.esdf.unknown_is_occupied);
     c.esdf.track_radius = readDouble(n, "track_radius_m", ctx, c.esdf.track_radius);
     c.esdf.local_radius = readDouble(n, "local_radius_m", ctx, c.esdf.local_radius);
