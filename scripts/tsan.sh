@@ -12,4 +12,7 @@ cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSONARMAP
 cmake --build "$BUILD_DIR" --target sonarmap_engine_stress -j "${JOBS:-$(nproc)}"
 # halt_on_error: the first race fails the run; the suppressions name only uninstrumented libraries.
 export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/scripts/tsan.supp ${TSAN_OPTIONS:-}"
-"$BUILD_DIR/tests/sonarmap_engine_stress" --gtest_repeat="${TSAN_REPEAT:-3}" --gtest_brief=1
+# NodeFacade.EsdfStaysWithinTheMemoryBound is one thread driving 60 frames and 19 ESDF rebuilds (a
+# minute under TSan, nothing concurrent): the ordinary and ASan builds run it.
+"$BUILD_DIR/tests/sonarmap_engine_stress" --gtest_repeat="${TSAN_REPEAT:-3}" --gtest_brief=1 \
+  --gtest_filter=-NodeFacade.EsdfStaysWithinTheMemoryBound

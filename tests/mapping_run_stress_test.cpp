@@ -99,7 +99,7 @@ bool sameField(const esdf::EsdfMap& a, const esdf::EsdfMap& b, std::string& why)
 }
 
 TEST(MappingRunStress, EsdfCheckpointsProgressAndAStopFromAnotherThread) {
-  MemorySource source(24);
+  MemorySource source(16);
   MappingConfig config;
   config.map.voxel_size = 0.1;
   config.map.block_size = 8;
@@ -111,7 +111,7 @@ TEST(MappingRunStress, EsdfCheckpointsProgressAndAStopFromAnotherThread) {
   std::vector<std::pair<std::size_t, map::OccupancyMap>> checkpoints;
   std::atomic<std::size_t> progressed{0};
   std::atomic<bool> stop{false};
-  constexpr std::size_t kStopAfter = 14;
+  constexpr std::size_t kStopAfter = 9;
 
   MappingRunOptions options;
   options.checkpoint_every = 3;

@@ -25,7 +25,7 @@ engine::MappingConfig smallConfig() {
   c.map.voxel_size = 0.1;
   c.map.block_size = 8;
   c.esdf.max_distance = 1.0;  // small waves: the tests are about the field's bookkeeping
-  c.mapper.overload = engine::OverloadPolicy::kBlock;  // every frame applied (the stress test drops)
+  c.mapper.overload = engine::OverloadPolicy::kBlock;  // every frame applied (mapper_stress_test drops)
   return c;
 }
 
@@ -206,13 +206,14 @@ TEST(NodeFacade, EsdfStaysWithinTheMemoryBound) {
 // changed blocks, and the services clearing and reloading the map.
 TEST(NodeFacadeStress, SlicesPlansStatsAndResetsDuringIntegration) {
   engine::MappingConfig c = smallConfig();
+  // Blocking pushes: every frame is applied (TSan's slowdown would otherwise drop nearly all, and the
+  // drop path is mapper_stress_test's), so the ESDF is updated, deferred and rebuilt during the run.
   c.mapper.queue_capacity = 2;
-  c.mapper.overload = engine::OverloadPolicy::kDropOldest;
   c.mapper.max_pose_wait_s = 0.5;
-  c.mapper.max_block_distance_from_vehicle_m = 3.0;  // rebuilds of the field during the run
+  c.mapper.max_block_distance_from_vehicle_m = 1.0;  // 0.1 m per frame: a rebuild every 5 frames
   const SonarDescription sonar = test::smallSonar("ahead");
   MapperFacade facade(c, {sonar}, true);
-  constexpr int kFrames = 40;
+  constexpr int kFrames = 16;
   const PoseRecord track = test::straightTrack(0.0, 0.1 * kFrames + 2.0, 0.05, 1.0);
   const std::vector<Frame> fs = frames(sonar, kFrames, 0.2, 0.1);
   std::atomic<bool> done{false};
@@ -270,7 +271,8 @@ TEST(NodeFacadeStress, SlicesPlansStatsAndResetsDuringIntegration) {
   const SensorQueueStats& q = s.sensors.at(0);
   EXPECT_EQ(q.pushed, static_cast<std::uint64_t>(kFrames));
   EXPECT_EQ(q.pushed, q.applied + q.dropped_overload + q.dropped_pose_timeout + q.dropped_no_pose + q.rejected + q.queued);
-  EXPECT_GT(q.applied, 0u);
+  EXPECT_EQ(q.applied, static_cast<std::uint64_t>(kFrames));
+  EXPECT_GT(s.esdf_recentres, 0u);
   EXPECT_GT(slices.load(), 0u);
   EXPECT_EQ(bad.load(), 0u);
   std::printf("node facade stress: %llu applied, %llu slices, %llu plans, %llu ESDF updates deferred, %llu rebuilds\n",

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # ThreadSanitizer: only the core, the engine and its concurrency tests (scripts/tsan.sh: the Mapper's
 # stress test, runMapping with its callbacks, the ROS node's Mapper + ESDF + planner facade).
-# Measured on the shared 2-core machine under load ~18: 5 min build, 1 s test (no warm cache for TSan).
+# Measured on the shared 2-core machine: 5 min 13 s build + one test run from an empty build-tsan;
+# the 3 test runs 30 + 75 + 87 s under varying load (docs/engine.md, "Concurrency testing").
 set -euo pipefail
 bash scripts/tsan.sh

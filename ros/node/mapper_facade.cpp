@@ -36,7 +36,6 @@ struct MapperFacade::Esdf {
   esdf::EsdfConfig config;
   double bound_m = 0.0;  // mapper.max_block_distance_from_vehicle_m; 0: unbounded
   std::optional<esdf::EsdfMap> field;
-  const map::OccupancyMap* live = nullptr;  // the Mapper's shared map, which the field reads
   std::optional<Vec3> last_position;
   std::optional<Vec3> centre;  // the vehicle when the field was created or last rebuilt (the bound)
   std::vector<std::pair<Vec3, Vec3>> segments;  // the track segments in the field
@@ -57,10 +56,7 @@ struct MapperFacade::Esdf {
       positions.swap(pending_positions);
     }
     if (positions.empty()) return;
-    if (!field) {
-      field.emplace(map, config);
-      live = &map;
-    }
+    if (!field) field.emplace(map, config);
     if (!centre) centre = positions.front();
     for (const Vec3& p : positions) {
       const Vec3 a = last_position.value_or(p);
@@ -194,7 +190,6 @@ void MapperFacade::resetMap(map::OccupancyMap map, const std::vector<Vec3>& trac
       esdf_->pending_positions.clear();
     }
     esdf_->field.emplace(live, esdf_->config);
-    esdf_->live = &live;
     esdf_->segments.clear();
     if (track.size() == 1) esdf_->segments.emplace_back(track[0], track[0]);
     for (std::size_t i = 1; i < track.size(); ++i) esdf_->segments.emplace_back(track[i - 1], track[i]);
@@ -219,7 +214,6 @@ void MapperFacade::clearMap() {
     esdf_->pending_positions.clear();
   }
   esdf_->field.reset();
-  esdf_->live = nullptr;
   esdf_->last_position.reset();
   esdf_->centre.reset();
   esdf_->segments.clear();
@@ -302,12 +296,15 @@ PlanReply MapperFacade::planHeld(const Vec3& start, const Vec3& goal, double rad
     reply.message = "no ESDF yet: no frame has been applied";
     return reply;
   }
-  // The field reads the endpoint copy while it plans, and the live map again afterwards.
+  // The field reads the endpoint copy while it plans, and the live map again afterwards: rebinding
+  // reads the live map's voxel size, so under its shared lock (resetMap may be replacing it).
   struct Rebound {
     esdf::EsdfMap& field;
-    const map::OccupancyMap& live;
-    ~Rebound() { field.rebind(live); }
-  } rebound{*esdf_->field, *esdf_->live};
+    const engine::Mapper& mapper;
+    ~Rebound() {
+      mapper.readLayer(0, [&](const map::OccupancyMap& live) { field.rebind(live); });
+    }
+  } rebound{*esdf_->field, *mapper_};
   const esdf::EsdfMap& field = rebound.field;
   rebound.field.rebind(*endpoints);
   plan::PlannerConfig config;
