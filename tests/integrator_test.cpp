@@ -448,6 +448,66 @@ TEST(TensorIntegrator, ResultDoesNotDependOnThreadCount) {
   }
 }
 
+// The vector path of the voxel update (tensor_integrator_lanes.h: whole 8-voxel x-runs on AVX2) and
+// the lanes it hands back to the scalar code, against the reference: elevations with |sin| ≥ 0.25
+// (a 60° aperture), beams so coarse that a voxel lies more than 0.05 rad from its beam's bearing,
+// a voxel centre at the sonar's origin (range_min 0), non-uniform bearings, and a second frame whose
+// nearer returns put occupied voxels of the first into first-return free space (the per-frame loss
+// limit). Blocks of 16, so that the x-runs are whole lane groups.
+TEST(TensorIntegrator, VectorLanesAndTheirScalarFallbacksMatchTheReference) {
+  struct Case {
+    int beams;
+    double fov_deg, aperture_deg;
+    bool jitter;
+    model::TensorCombination combination;
+    FreeSpaceMode free_space;
+  };
+  const Case cases[] = {
+      {96, 50.0, 60.0, true, model::TensorCombination::kMax, FreeSpaceMode::kUpToLastReturn},
+      {10, 100.0, 20.0, false, model::TensorCombination::kLogOddsSum, FreeSpaceMode::kWholeFieldOfView},
+      {64, 40.0, 12.0, true, model::TensorCombination::kMax, FreeSpaceMode::kNone},
+  };
+  int index = 0;
+  for (const Case& c : cases) {
+    std::mt19937 rng(900 + static_cast<unsigned>(index++));
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    SonarDescription sonar =
+        SonarDescription::Uniform("lanes", c.beams, c.fov_deg * kDeg, 80, 0.0, 2.4, c.aperture_deg * kDeg);
+    if (c.jitter)
+      for (int b = 1; b + 1 < c.beams; ++b)
+        sonar.bearings[static_cast<size_t>(b)] += 0.3 * (u(rng) - 0.5) * (sonar.bearings[1] - sonar.bearings[0]);
+    sonar.validate();
+    TensorIntegratorConfig config;
+    config.model.combination = c.combination;
+    config.free_space = c.free_space;
+    config.preprocess.downsample = 1;
+    config.preprocess.detection.detector = DetectorKind::kFloor;
+    map::OccupancyMapConfig mc;
+    mc.voxel_size = 0.05;
+    mc.block_size = 16;
+    map::OccupancyMap fast(mc), ref(mc);
+    // The sonar's origin is a voxel centre; a small rotation keeps the runs off the axes.
+    const Pose pose = Pose::FromRollPitchYaw(Vec3(0.025, 0.025, 0.025), {0.0, 0.0, 0.0});
+    const Pose tilted = Pose::FromRollPitchYaw(Vec3(0.125, -0.075, 0.025), {0.1, -0.15, 0.2});
+    PolarImage far_image(sonar.range_bins, sonar.beams), near_image(sonar.range_bins, sonar.beams);
+    for (int b = 0; b < sonar.beams; ++b) {
+      far_image.at(60 + b % 7, b) = 200.0f;
+      if (b % 3 != 1) near_image.at(30 + b % 5, b) = 200.0f;
+    }
+    SCOPED_TRACE("case " + std::to_string(index));
+    const TensorIntegrator integrator(config);
+    for (const auto& [p, image] : {std::pair{pose, far_image}, std::pair{pose, far_image}, std::pair{pose, near_image},
+                                   std::pair{tilted, far_image}}) {
+      const FrameStats a = integrator.integrate(fast, sonar, p, image);
+      const FrameStats b = integrateReference(config, ref, sonar, p, image);
+      EXPECT_EQ(a.voxels_updated, b.voxels_updated);
+      EXPECT_EQ(a.touched_blocks, b.touched_blocks);
+    }
+    expectMapsEqual(fast, ref, "lanes case " + std::to_string(index));
+    EXPECT_GT(fast.countOccupied(), 0u);
+  }
+}
+
 TEST(TensorIntegrator, ConfigValidationAndNames) {
   for (FreeSpaceMode mode : {FreeSpaceMode::kNone, FreeSpaceMode::kWholeFieldOfView, FreeSpaceMode::kUpToLastReturn})
     EXPECT_EQ(freeSpaceModeFromString(toString(mode)), mode);

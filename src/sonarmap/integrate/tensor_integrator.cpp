@@ -13,6 +13,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "sonarmap/integrate/tensor_integrator_lanes.h"
 #include "sonarmap/model/probability_tensor.h"
 
 namespace sonarmap::integrate {
@@ -140,13 +141,6 @@ double freeSpaceDelta(const TensorIntegratorConfig& config, const FramePrep& pre
 // Fast path
 // ---------------------------------------------------------------------------------------------------
 
-// asin with a series for the small elevations sonars have (|s| < 0.25: truncation error < 3e-10 rad).
-inline double fastAsin(double s) {
-  if (std::abs(s) >= 0.25) return std::asin(s);
-  const double s2 = s * s;
-  return s * (1.0 + s2 * (1.0 / 6.0 + s2 * (3.0 / 40.0 + s2 * (5.0 / 112.0 + s2 * (35.0 / 1152.0 + s2 * (63.0 / 2816.0))))));
-}
-
 // atan for the small angle between a voxel and its bracketing beam (|u| < 0.05: error < 1.2e-10 rad).
 inline double smallAtan(double u) {
   if (std::abs(u) >= 0.05) return std::atan(u);
@@ -189,7 +183,14 @@ class BeamLookup {
       inv_spacing_[static_cast<size_t>(j)] = 1.0 / (ds.bearings[static_cast<size_t>(j + 1)] - ds.bearings[static_cast<size_t>(j)]);
     t0_ = std::tan(std::min(az_min, ds.bearings.front()));
     const double t1 = std::tan(std::max(az_max, ds.bearings.back()));
-    const int cells = 8 * n_;
+    // At least 8 cells per beam, and cells narrower than half the smallest tan-spacing of two bearings,
+    // so that a cell holds at most one bracket boundary (detail::laneValues takes one step only).
+    double min_dtan = std::numeric_limits<double>::infinity();
+    for (int j = 0; j + 1 < n_; ++j) min_dtan = std::min(min_dtan, tan_[static_cast<size_t>(j + 1)] - tan_[static_cast<size_t>(j)]);
+    constexpr double kMaxCells = 1 << 22;
+    const double wanted = std::ceil(2.0 * (t1 - t0_) / min_dtan);
+    vector_ready_ = min_dtan > 0.0 && wanted <= kMaxCells;
+    const int cells = std::max(8 * n_, vector_ready_ ? static_cast<int>(wanted) : 0);
     inv_dt_ = cells / (t1 - t0_);
     lut_.resize(static_cast<size_t>(cells) + 1);
     int lo = 0;
@@ -198,12 +199,35 @@ class BeamLookup {
       while (lo < n_ - 2 && t >= tan_[static_cast<size_t>(lo + 1)]) ++lo;
       lut_[static_cast<size_t>(k)] = lo;
     }
+    tan_next_.assign(static_cast<size_t>(n_), std::numeric_limits<double>::infinity());
+    tan_floor_ = tan_;
+    tan_floor_[0] = -std::numeric_limits<double>::infinity();
+    for (int j = 0; j < n_ - 2; ++j) tan_next_[static_cast<size_t>(j)] = tan_[static_cast<size_t>(j + 1)];
+  }
+
+  // The tables for detail::laneValues; false when they do not apply (not fast, or bearings too
+  // irregular for a table of bounded size).
+  bool vectorReady() const { return fast_ && vector_ready_; }
+  void describe(detail::LaneTensor& v) const {
+    v.lut = lut_.data();
+    v.lut_max = static_cast<int>(lut_.size()) - 1;
+    v.t0 = t0_;
+    v.inv_dt = inv_dt_;
+    v.tan = tan_.data();
+    v.tan_next = tan_next_.data();
+    v.tan_floor = tan_floor_.data();
+    v.inv_spacing = inv_spacing_.data();
   }
 
   // (x, y): sensor-frame point with x > 0 when fast (guaranteed inside a FOV within ±80°).
   double beam(double x, double y) const {
     if (!fast_ || !(x > 0.0)) return ds_.azimuthToBeam(std::atan2(y, x));
-    const double t = y / x;
+    return beamFromTan(y / x);
+  }
+  // True when beamFromTan applies to every point with x > 0.
+  bool fast() const { return fast_; }
+  // The fast path of beam(x, y), given t = y / x (x > 0).
+  double beamFromTan(double t) const {
     const double kf = (t - t0_) * inv_dt_;
     int k = kf <= 0.0 ? 0 : static_cast<int>(kf);
     if (k >= static_cast<int>(lut_.size())) k = static_cast<int>(lut_.size()) - 1;
@@ -218,11 +242,15 @@ class BeamLookup {
  private:
   const SonarDescription& ds_;
   int n_ = 0;
-  bool fast_ = false;
-  std::vector<double> tan_, inv_spacing_;
+  bool fast_ = false, vector_ready_ = false;
+  std::vector<double> tan_, inv_spacing_, tan_next_, tan_floor_;
   std::vector<int> lut_;
   double t0_ = 0, inv_dt_ = 1;
 };
+
+using detail::kLanes;
+using detail::LaneGeometry;
+using detail::LaneParams;
 
 // Grid split with the semantics of ProbabilityTensor::interpolate: clamp into the grid, lower node and
 // fraction (the last cell is used at the far edge).
@@ -372,6 +400,26 @@ struct FastContext {
     free_delta = static_cast<float>(-c.free_space_log_odds);
     min_delta = c.max_free_log_odds_per_frame > 0.0 ? static_cast<float>(-c.max_free_log_odds_per_frame)
                                                     : -std::numeric_limits<float>::infinity();
+    lanes.rmin2 = rmin2;
+    lanes.rmax2 = rmax2;
+    lanes.sin2_half = sin2_half;
+    lanes.min_c = az.min_c, lanes.min_s = az.min_s, lanes.max_c = az.max_c, lanes.max_s = az.max_s;
+    lanes.wide = az.wide;
+    lanes.bin_r0 = bin_r0, lanes.inv_bin = inv_bin;
+    lanes.level0 = level0, lanes.inv_level_step = inv_level_step;
+    const model::ProbabilityTensor& t = p.tensor;
+    lane_values = detail::laneValuesAvailable() && beams.vectorReady() && t.beams() >= 2 &&
+                  (c.free_space != FreeSpaceMode::kUpToLastReturn || p.last_return.size() == static_cast<size_t>(t.beams()));
+    if (lane_values) {
+      lane_tensor.data = t.data().data();
+      lane_tensor.levels = t.levels(), lane_tensor.bins = t.rangeBins(), lane_tensor.beams = t.beams();
+      lane_tensor.level_stride = t.rangeBins() * t.beams();
+      beams.describe(lane_tensor);
+      lane_tensor.up_to_last = c.free_space == FreeSpaceMode::kUpToLastReturn;
+      lane_tensor.last = p.last_return.data();
+      lane_tensor.free_delta = free_delta;
+      lane_tensor.free_const = c.free_space == FreeSpaceMode::kWholeFieldOfView ? free_delta : 0.0f;
+    }
   }
 
   // Calls fn(linear_voxel_index, x, y, z, r²) for every voxel centre of the block in the FOV (sensor
@@ -419,25 +467,30 @@ struct FastContext {
     return 0.0f;
   }
 
+  LaneParams lanes;  // the FOV and the grid for laneGeometry
+  detail::LaneTensor lane_tensor;  // the tensor, beam tables and free space for laneValues
+  bool lane_values = false;        // laneValues applies (AVX2, beam tables ready, ≥ 2 beams)
+
+  struct BlockPlan;
+  // The voxel update of the sub-box `box` of `block` (voxels: the block's array): every voxel centre
+  // in the FOV (the voxels sweep() visits) gets the tensor's trilinear value plus the free-space
+  // compensation (or the plan's constant), limited by limitLoss, added and clamped by the map.
+  // Per x-run, kLanes voxels at a time: on AVX2 (lane_values) the membership, the coordinates, the
+  // tensor and the update are whole vector operations (tensor_integrator_lanes.h), the rare lanes
+  // outside the series' ranges go through scalarDelta; elsewhere, and for runs shorter than kLanes,
+  // laneGeometry then scalarDelta per voxel. Returns the number of voxels updated.
+  std::uint64_t updateBox(const map::OccupancyMap& map, const map::Index3& block, const SubBox& box,
+                          const BlockPlan& plan, map::OccupancyVoxel* voxels) const;
+  // The delta of lane i of a group whose geometry is g (first voxel centre p, step dx), scalar, in
+  // double precision: the tensor's one value where the cell is uniform, else the trilinear value.
+  float scalarDelta(const LaneGeometry& g, int i, const Vec3& p, const Vec3& dx, const BlockPlan& plan) const;
+
   struct BlockPlan {
     bool may_intersect = false;
     BlockKind kind = BlockKind::kGeneral;
     float tensor = 0.0f;    // kUniformTensor, kConstant: the tensor's one value over the block
     float constant = 0.0f;  // kConstant: the whole delta (tensor + free space)
   };
-
-  float delta(double px, double py, double pz, double r2, const BlockPlan& plan) const {
-    const double r = std::sqrt(r2);
-    const Split b = split(beams.beam(px, py), sampler.beams());
-    if (plan.kind == BlockKind::kUniformTensor) return plan.tensor + freeSpace(r, b);
-    const Split rb = split((r - bin_r0) * inv_bin, sampler.bins());
-    float d = sampler.cellValue(rb.i0, b.i0);
-    if (std::isnan(d)) {
-      const double elevation = r > 0.0 ? fastAsin(pz / r) : 0.0;
-      d = sampler((elevation - level0) * inv_level_step, rb, b);
-    }
-    return d + freeSpace(r, b);
-  }
 
   // Conservative sector test of a block: its voxel centres lie in a sphere around the block centre;
   // may_intersect is false only if that sphere misses the FOV in range, elevation or azimuth. The same
@@ -516,6 +569,71 @@ struct FastContext {
   }
 };
 
+float FastContext::scalarDelta(const LaneGeometry& g, int i, const Vec3& p, const Vec3& dx, const BlockPlan& plan) const {
+  const double fi = static_cast<double>(i), x = p.x() + fi * dx.x();
+  const double beam = beams.fast() && x > 0.0 ? beams.beamFromTan(g.tan_azimuth[i]) : beams.beam(x, p.y() + fi * dx.y());
+  const Split b = split(beam, sampler.beams());
+  const double r = g.r[i];
+  if (plan.kind == BlockKind::kUniformTensor) return plan.tensor + freeSpace(r, b);
+  const Split rb = split(g.bin[i], sampler.bins());
+  float d = sampler.cellValue(rb.i0, b.i0);
+  if (std::isnan(d)) {
+    const double s = g.sine[i];
+    const double level = !(r > 0.0)          ? -level0 * inv_level_step  // the sonar's origin: elevation 0
+                         : std::abs(s) < 0.25 ? g.level[i]                  // the arcsine series' range
+                                              : (std::asin(s) - level0) * inv_level_step;
+    d = sampler(level, rb, b);
+  }
+  return d + freeSpace(r, b);
+}
+
+std::uint64_t FastContext::updateBox(const map::OccupancyMap& map, const map::Index3& block, const SubBox& box,
+                                     const BlockPlan& plan, map::OccupancyVoxel* voxels) const {
+  const float occupied = map.occupiedLogOdds();
+  const Vec3 c0 = ((block.cast<double>() * static_cast<double>(n)).array() + 0.5).matrix() + Vec3(box.ox, box.oy, box.oz);
+  const Vec3 p0 = rot * (c0 * voxel) + trans;
+  const Vec3 dx = rot.col(0) * voxel, dy = rot.col(1) * voxel, dz = rot.col(2) * voxel;
+  const size_t stride = static_cast<size_t>(n);
+  LaneGeometry g;
+  detail::LaneValues values;
+  std::uint64_t count = 0;
+  for (int z = 0; z < box.size; ++z)
+    for (int y = 0; y < box.size; ++y) {
+      const Vec3 row = p0 + static_cast<double>(y) * dy + static_cast<double>(z) * dz;
+      const size_t row_idx = (static_cast<size_t>(box.oz + z) * stride + static_cast<size_t>(box.oy + y)) * stride +
+                             static_cast<size_t>(box.ox);
+      for (int x0 = 0; x0 < box.size; x0 += kLanes) {
+        const Vec3 p = row + static_cast<double>(x0) * dx;
+        const int len = std::min(kLanes, box.size - x0);
+        map::OccupancyVoxel* run = voxels + row_idx + static_cast<size_t>(x0);
+        if (lane_values && len == kLanes) {
+          if (!detail::laneGeometryFast(lanes, p.x(), p.y(), p.z(), dx.x(), dx.y(), dx.z(), g)) continue;
+          bool flagged = false;
+          if (plan.kind == BlockKind::kConstant) {
+            std::fill(values.delta, values.delta + kLanes, plan.constant);
+          } else {
+            flagged = detail::laneValues(lane_tensor, g, plan.kind == BlockKind::kUniformTensor, plan.tensor, values);
+          }
+          if (flagged)
+            for (int i = 0; i < kLanes; ++i)
+              if (values.scalar[i] != 0 && g.inside[i] != 0.0) values.delta[i] = scalarDelta(g, i, p, dx, plan);
+          static_assert(sizeof(map::OccupancyVoxel) == 2 * sizeof(float));
+          count += static_cast<std::uint64_t>(detail::laneApply(values.delta, g, &run->log_odds, occupied, min_delta,
+                                                                map.clampLow(), map.clampHigh()));
+          continue;
+        }
+        detail::laneGeometry(lanes, p.x(), p.y(), p.z(), dx.x(), dx.y(), dx.z(), len, g);
+        for (int i = 0; i < len; ++i) {
+          if (g.inside[i] == 0.0) continue;
+          const float d = plan.kind == BlockKind::kConstant ? plan.constant : scalarDelta(g, i, p, dx, plan);
+          map.update(run[i], limitLoss(run[i], d, occupied, min_delta));
+          ++count;
+        }
+      }
+    }
+  return count;
+}
+
 }  // namespace
 
 TensorIntegrator::TensorIntegrator(const TensorIntegratorConfig& config) : config_(config) { config_.validate(); }
@@ -590,7 +708,6 @@ FrameStats TensorIntegrator::apply(map::OccupancyMap& map, const SonarDescriptio
   const auto t1 = Clock::now();
 
   // 3. The update: each block is one task; each voxel is written by exactly one task.
-  const float occupied = map.occupiedLogOdds();
   std::vector<std::uint64_t> counts(candidates.size(), 0);
   tbb::parallel_for(tbb::blocked_range<size_t>(0, candidates.size()), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t i = range.begin(); i != range.end(); ++i) {
@@ -599,19 +716,7 @@ FrameStats TensorIntegrator::apply(map::OccupancyMap& map, const SonarDescriptio
       map::OccupancyVoxel* voxels = block->data();
       std::uint64_t count = 0;
       auto run = [&](const FastContext::BlockPlan& plan, const SubBox& part) {
-        if (plan.kind == BlockKind::kConstant) {
-          ctx.sweep(candidates[i], part, [&](size_t idx, double, double, double, double) {
-            map.update(voxels[idx], limitLoss(voxels[idx], plan.constant, occupied, ctx.min_delta));
-            ++count;
-            return true;
-          });
-        } else {
-          ctx.sweep(candidates[i], part, [&](size_t idx, double px, double py, double pz, double r2) {
-            map.update(voxels[idx], limitLoss(voxels[idx], ctx.delta(px, py, pz, r2, plan), occupied, ctx.min_delta));
-            ++count;
-            return true;
-          });
-        }
+        count += ctx.updateBox(map, candidates[i], part, plan, voxels);
       };
       // Large blocks that are not constant as a whole are planned again per sub-block: a tighter
       // bounding sphere finds more of the block in uniform or constant parts of the tensor.

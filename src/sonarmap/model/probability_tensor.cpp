@@ -202,21 +202,33 @@ SONARMAP_SIMD_CLONES void addRow(float* __restrict dst, const float* __restrict 
 
 // One return's stencil rows d0 … d1 of levels 0 … levels − 1 into the tensor: `dst` is the cell
 // (level 0, row of d0, first beam of the window), `src` the stencil's row d0 of level 0. Rows of
-// `width` = 8 or 16 floats get a fixed-length loop the compiler turns into whole vector operations.
-// Combine is the log-odds sum (+) or the maximum (TensorCombination).
-template <class Combine>
+// `width` = 8 or 16 floats are combined 8 floats at a time through GCC's vector extension (one AVX2
+// operation in the AVX2 clone, two SSE ones in the baseline): written as a scalar loop, the sum was
+// vectorized but the maximum was not (GCC 12 unrolled it into scalar maxss). kMax: the maximum
+// (TensorCombination::kMax), else the log-odds sum.
+typedef float Float8 __attribute__((vector_size(32)));
+
+template <bool kMax>
 inline void combineStencil(float* __restrict dst, size_t level_stride, size_t row_stride, const float* __restrict src,
-                           size_t src_level_stride, int levels, int rows, int width, int n, Combine combine) {
+                           size_t src_level_stride, int levels, int rows, int width, int n) {
   for (int l = 0; l < levels; ++l) {
     float* d = dst + static_cast<size_t>(l) * level_stride;
     const float* s = src + static_cast<size_t>(l) * src_level_stride;
     for (int r = 0; r < rows; ++r, d += row_stride, s += width) {
-      if (n == 16) {
-        for (int j = 0; j < 16; ++j) d[j] = combine(d[j], s[j]);
-      } else if (n == 8) {
-        for (int j = 0; j < 8; ++j) d[j] = combine(d[j], s[j]);
+      if (n == 16 || n == 8) {
+        for (int j = 0; j < n; j += 8) {
+          Float8 a, b;
+          __builtin_memcpy(&a, d + j, sizeof a);
+          __builtin_memcpy(&b, s + j, sizeof b);
+          if constexpr (kMax) {
+            a = a < b ? b : a;
+          } else {
+            a = a + b;
+          }
+          __builtin_memcpy(d + j, &a, sizeof a);
+        }
       } else {
-        for (int j = 0; j < n; ++j) d[j] = combine(d[j], s[j]);
+        for (int j = 0; j < n; ++j) d[j] = kMax ? (d[j] < s[j] ? s[j] : d[j]) : d[j] + s[j];
       }
     }
   }
@@ -225,15 +237,13 @@ inline void combineStencil(float* __restrict dst, size_t level_stride, size_t ro
 SONARMAP_SIMD_CLONES void addStencil(float* __restrict dst, size_t level_stride, size_t row_stride,
                                      const float* __restrict src, size_t src_level_stride, int levels, int rows,
                                      int width, int n) {
-  combineStencil(dst, level_stride, row_stride, src, src_level_stride, levels, rows, width, n,
-                 [](float a, float b) { return a + b; });
+  combineStencil<false>(dst, level_stride, row_stride, src, src_level_stride, levels, rows, width, n);
 }
 
 SONARMAP_SIMD_CLONES void maxStencil(float* __restrict dst, size_t level_stride, size_t row_stride,
                                      const float* __restrict src, size_t src_level_stride, int levels, int rows,
                                      int width, int n) {
-  combineStencil(dst, level_stride, row_stride, src, src_level_stride, levels, rows, width, n,
-                 [](float a, float b) { return a < b ? b : a; });
+  combineStencil<true>(dst, level_stride, row_stride, src, src_level_stride, levels, rows, width, n);
 }
 
 // SensorModelConfig::silent_beams as the limit firstReturnFree takes.
