@@ -2,6 +2,11 @@
 // last row/column of blocks, and percentile pooling with NumPy's linear interpolation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <utility>
+
 #include "sonarmap/image/preprocess.h"
 
 namespace sonarmap {
@@ -41,6 +46,29 @@ TEST(Preprocess, AveragePoolingWithRaggedEdges) {
   EXPECT_FLOAT_EQ(k3.at(0, 0), 6.0f);   // rows 0–2, cols 0–2
   EXPECT_FLOAT_EQ(k3.at(1, 1), 21.0f);  // {18, 19, 23, 24}
   EXPECT_FLOAT_EQ(k3.at(0, 1), 8.5f);   // rows 0–2, cols 3–4: {3,4,8,9,13,14}
+}
+
+// The row-by-row average of whole blocks (preprocess.cpp's fast path) against a plain per-block
+// average written here: bit-identical on random floats of mixed magnitudes, every factor 1–5, ragged
+// sizes.
+TEST(Preprocess, AveragePoolingEqualsAPlainPerBlockAverage) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> mantissa(0.0f, 1.0f);
+  std::uniform_int_distribution<int> exponent(-20, 20);
+  for (const auto& [rows, cols] : {std::pair{37, 23}, std::pair{40, 64}, std::pair{9, 5}})
+    for (int k = 1; k <= 5; ++k) {
+      PolarImage im(rows, cols);
+      for (float& v : im.data()) v = std::ldexp(mantissa(rng), exponent(rng));
+      const PolarImage out = poolImage(im, k, PoolingMode::kAverage);
+      for (int r = 0; r < out.rows(); ++r)
+        for (int c = 0; c < out.cols(); ++c) {
+          double sum = 0.0;
+          int n = 0;
+          for (int y = r * k; y < std::min(rows, (r + 1) * k); ++y)
+            for (int x = c * k; x < std::min(cols, (c + 1) * k); ++x, ++n) sum += im.at(y, x);
+          ASSERT_EQ(out.at(r, c), static_cast<float>(sum / n)) << rows << "x" << cols << " k " << k << " at " << r << "," << c;
+        }
+    }
 }
 
 TEST(Preprocess, MaxPoolingWithRaggedEdges) {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <limits>
 #include <numbers>
 #include <random>
 
@@ -25,6 +26,72 @@ SonarDescription randomSonar(std::mt19937& rng, int trial) {
       sonar.bearings[static_cast<size_t>(b)] = 0.5 * sonar.fieldOfView() * (0.6 * u + 0.4 * u * u * u);
     }
   return sonar;
+}
+
+// TensorStructure (what the voxel update's block planning relies on instead of reading the tensor),
+// checked against the tensor itself: a node no stencil reaches holds one value in every level, exactly
+// the background before background_end, 0 from zero_start on; rows without any return anywhere near
+// are reached by nothing. Also: a tensor built over stale storage (NaN everywhere) is the tensor built
+// over fresh, zeroed storage — every cell is written.
+TEST(TensorStencils, StructureDescribesTheTensorAndStaleStorageIsOverwritten) {
+  std::mt19937 rng(31);
+  for (int trial = 0; trial < 12; ++trial) {
+    SonarDescription sonar = randomSonar(rng, trial % 8);
+    PolarImage image(sonar.range_bins, sonar.beams);
+    std::bernoulli_distribution hit(trial % 3 == 0 ? 0.002 : 0.02);
+    for (int r = sonar.range_bins / 3; r < sonar.range_bins; ++r)  // near rows free of returns
+      for (int b = 0; b < sonar.beams; ++b) image.at(r, b) = hit(rng) && b % 5 != 2 ? 60.0f : 0.0f;
+    SensorModelConfig config;
+    config.combination = trial % 2 ? TensorCombination::kMax : TensorCombination::kLogOddsSum;
+    config.first_return_free_log_odds = trial % 4 == 3 ? 0.0 : 4.0;
+    config.silent_beams = trial % 3 == 0 ? SilentBeams::kMaxRange : SilentBeams::kMaxLastReturn;
+    config.elevation_levels = 5 + 2 * (trial % 3);
+    const ReturnStencils stencils(sonar, config);
+    TensorStructure structure;
+    TensorOptions fast;
+    fast.stencils = &stencils;
+    fast.structure = &structure;
+    const ProbabilityTensor t = buildProbabilityTensor(sonar, image, config, fast);
+    ASSERT_TRUE(structure.known);
+    ASSERT_EQ(structure.rows, sonar.range_bins);
+    ASSERT_EQ(structure.cols, sonar.beams);
+    const float background = static_cast<float>(-config.first_return_free_log_odds);
+    size_t unreached = 0, background_nodes = 0, zero_nodes = 0;
+    for (int i = 0; i < t.rangeBins(); ++i)
+      for (int j = 0; j < t.beams(); ++j) {
+        if (structure.reached(i, i, j, j)) continue;
+        ++unreached;
+        const float v = t.at(0, i, j);
+        for (int l = 1; l < t.levels(); ++l) ASSERT_EQ(t.at(l, i, j), v) << "trial " << trial << " node " << i << ", " << j;
+        if (i < structure.background_end[static_cast<size_t>(j)]) {
+          ASSERT_EQ(v, background) << "trial " << trial << " node " << i << ", " << j;
+          ++background_nodes;
+        }
+        if (i >= structure.zero_start[static_cast<size_t>(j)]) {
+          ASSERT_EQ(v, 0.0f) << "trial " << trial << " node " << i << ", " << j;
+          ++zero_nodes;
+        }
+      }
+    EXPECT_GT(unreached, 0u) << "trial " << trial;
+    if (config.first_return_free_log_odds > 0.0) {
+      EXPECT_GT(background_nodes, 0u) << "trial " << trial;
+    }
+    // Independent of the structure: the reached nodes are those within the stencils' reach of a return.
+    for (int i = 0; i < t.rangeBins(); i += 3)
+      for (int j = 0; j < t.beams(); j += 2) {
+        bool near = false;
+        for (int r = std::max(0, i - structure.radius); r <= std::min(t.rangeBins() - 1, i + structure.radius); ++r)
+          for (int b = std::max(0, j - structure.beam_reach); b <= std::min(t.beams() - 1, j + structure.beam_reach); ++b)
+            near |= image.at(r, b) != 0.0f;
+        ASSERT_EQ(structure.reached(i, i, j, j), near) << "trial " << trial << " node " << i << ", " << j;
+      }
+    (void)zero_nodes;
+    std::vector<float> stale(t.data().size() + 17, std::numeric_limits<float>::quiet_NaN());
+    fast.storage = &stale;
+    const ProbabilityTensor reused = buildProbabilityTensor(sonar, image, config, fast);
+    ASSERT_EQ(reused.data().size(), t.data().size());
+    for (size_t k = 0; k < t.data().size(); ++k) ASSERT_EQ(reused.data()[k], t.data()[k]) << "trial " << trial << " cell " << k;
+  }
 }
 
 TEST(TensorStencils, SameTensorAsThePlainSeparableEvaluation) {

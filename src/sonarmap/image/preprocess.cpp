@@ -42,9 +42,29 @@ PolarImage poolImage(const PolarImage& image, int factor, PoolingMode mode, doub
   if (factor == 1) return image;
   const int rows = (image.rows() + factor - 1) / factor, cols = (image.cols() + factor - 1) / factor;
   PolarImage out(rows, cols);
+  // Average pooling of the whole blocks (all but a ragged last row/column of blocks), row by row: the
+  // same additions in the same order as the general loop below (per block: its rows in turn, each
+  // left to right, summed in double), so the same values, without gathering each block first.
+  const int full_rows = image.rows() / factor, full_cols = image.cols() / factor;
+  const bool fast_average = mode == PoolingMode::kAverage;
+  if (fast_average) {
+    const double n = static_cast<double>(factor) * static_cast<double>(factor);
+    std::vector<double> sum(static_cast<size_t>(full_cols));
+    for (int r = 0; r < full_rows; ++r) {
+      std::fill(sum.begin(), sum.end(), 0.0);
+      for (int y = r * factor; y < (r + 1) * factor; ++y) {
+        const float* row = image.rowData(y);
+        for (int c = 0; c < full_cols; ++c)
+          for (int x = 0; x < factor; ++x) sum[static_cast<size_t>(c)] += row[c * factor + x];
+      }
+      float* dst = out.rowData(r);
+      for (int c = 0; c < full_cols; ++c) dst[c] = static_cast<float>(sum[static_cast<size_t>(c)] / n);
+    }
+  }
   std::vector<float> block(static_cast<size_t>(factor) * static_cast<size_t>(factor));
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c) {
+      if (fast_average && r < full_rows && c < full_cols) continue;  // done above
       size_t n = 0;
       for (int y = r * factor; y < std::min(image.rows(), (r + 1) * factor); ++y) {
         const float* row = image.rowData(y);

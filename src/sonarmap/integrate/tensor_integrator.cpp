@@ -58,9 +58,10 @@ using FramePrep = PreparedFrame;
 
 // `stencils`: the TensorIntegrator's cached return stencils for this sonar, or a function of the
 // pooled sonar returning nullptr (the reference: the plain separable evaluation).
+// `storage`: tensor storage to reuse (TensorOptions::storage), or null.
 template <class StencilsFor>
 PreparedFrame prepareImage(const TensorIntegratorConfig& config, const SonarDescription& sonar, const PolarImage& raw,
-                           StencilsFor&& stencils_for) {
+                           StencilsFor&& stencils_for, std::vector<float>* storage = nullptr) {
   config.validate();
   sonar.validate();
   if (raw.rows() != sonar.range_bins || raw.cols() != sonar.beams)
@@ -76,6 +77,8 @@ PreparedFrame prepareImage(const TensorIntegratorConfig& config, const SonarDesc
   const std::shared_ptr<const model::ReturnStencils> stencils = stencils_for(prep.ds);
   model::TensorOptions options;
   options.stencils = stencils.get();
+  options.structure = &prep.structure;
+  options.storage = storage;
   prep.tensor = model::buildProbabilityTensor(prep.ds, image, config.model, options, &tstats);
   prep.returns = tstats.returns;
   if (config.free_space == FreeSpaceMode::kUpToLastReturn) {
@@ -264,18 +267,28 @@ inline Split split(double x, int n) {
   return {i0, n > 1 ? c - i0 : 0.0};
 }
 
-// The tensor for the hot loop: inlined trilinear interpolation, the value of every (bin, beam) cell
-// whose four corner nodes hold one value in every level (there the interpolated value is exactly that
-// value, and neither the elevation nor the eight taps are needed; NaN for the other cells), and
-// summed-area tables of the cells that are not zero and of the cells that are not `background`, so a
-// whole block can be recognised as lying in a part of the tensor that is constant. `background` is the
-// first-return free space (−first_return_free_log_odds), the value of every cell well in front of a
-// beam's first return; 0 when that is off.
+// The tensor for the hot loop: inlined trilinear interpolation, the value of a (bin, beam) cell whose
+// four corner nodes hold one value in every level (there the interpolated value is exactly that value,
+// and neither the elevation nor the eight taps are needed; NaN for the other cells), and whether a
+// range of cells is uniformly zero or uniformly `background`, so that a whole block can be recognised
+// as lying in a part of the tensor that is constant. `background` is the first-return free space
+// (−first_return_free_log_odds), the value of every cell well in front of a beam's first return; 0
+// when that is off.
+// With the tensor's structure (model::TensorStructure, from the stencil path) this needs no pass over
+// the tensor: a node no stencil reaches holds its beam's free space in every level. Otherwise it reads
+// the whole tensor once: per-node uniformity over the levels, then summed-area tables of the cells
+// that are not zero and not background. The answers of the two agree wherever the structure says a
+// cell is uniform; where it cannot tell (a reached node that happens to be uniform), the cell is
+// treated as varying, which costs an interpolation and changes no value.
 class TensorSampler {
  public:
-  TensorSampler(const model::ProbabilityTensor& t, float background)
+  TensorSampler(const model::ProbabilityTensor& t, float background, const model::TensorStructure* structure)
       : data_(t.data().data()), levels_(t.levels()), bins_(t.rangeBins()), beams_(t.beams()), background_(background) {
     level_stride_ = static_cast<size_t>(bins_) * static_cast<size_t>(beams_);
+    if (structure && structure->known && structure->rows == bins_ && structure->cols == beams_) {
+      structure_ = structure;
+      return;
+    }
     constexpr float kVarying = std::numeric_limits<float>::quiet_NaN();
     std::vector<float> node(data_, data_ + level_stride_);  // the node's value if equal in every level
     for (int l = 1; l < levels_; ++l)
@@ -302,12 +315,24 @@ class TensorSampler {
   int levels() const { return levels_; }
   float background() const { return background_; }
   // The cell's one value, or NaN if it varies.
-  float cellValue(int r0, int b0) const { return cell_[idx(r0, b0)]; }
+  float cellValue(int r0, int b0) const {
+    if (!structure_) return cell_[idx(r0, b0)];
+    const int r1 = std::min(r0 + 1, bins_ - 1), b1 = std::min(b0 + 1, beams_ - 1);
+    if (structure_->reached(r0, r1, b0, b1)) return std::numeric_limits<float>::quiet_NaN();
+    const float v = data_[idx(r0, b0)];  // level 0: an unreached node is the same in every level
+    const bool uniform = v == data_[idx(r1, b0)] && v == data_[idx(r0, b1)] && v == data_[idx(r1, b1)];
+    return uniform ? v : std::numeric_limits<float>::quiet_NaN();
+  }
   // Any cell with lower corner in [r_lo, r_hi] × [b_lo, b_hi] (inclusive, clamped) that is not
   // uniformly zero / not uniformly the background?
-  bool anyNonZero(int r_lo, int r_hi, int b_lo, int b_hi) const { return any(sat_, r_lo, r_hi, b_lo, b_hi); }
+  bool anyNonZero(int r_lo, int r_hi, int b_lo, int b_hi) const {
+    if (!structure_) return any(sat_, r_lo, r_hi, b_lo, b_hi);
+    return anyFromStructure(r_lo, r_hi, b_lo, b_hi, [&](int n_lo, int, int b) { return structure_->zero_start[static_cast<size_t>(b)] > n_lo; });
+  }
   bool anyNonBackground(int r_lo, int r_hi, int b_lo, int b_hi) const {
-    return any(sat_background_, r_lo, r_hi, b_lo, b_hi);
+    if (!structure_) return any(sat_background_, r_lo, r_hi, b_lo, b_hi);
+    return anyFromStructure(r_lo, r_hi, b_lo, b_hi,
+                            [&](int, int n_hi, int b) { return n_hi >= structure_->background_end[static_cast<size_t>(b)]; });
   }
   float operator()(double level, const Split& r, const Split& b) const {
     const Split l = split(level, levels_);
@@ -332,12 +357,26 @@ class TensorSampler {
     if (r_hi < r_lo || b_hi < b_lo) return false;
     return sat[satIdx(r_hi + 1, b_hi + 1)] - sat[satIdx(r_lo, b_hi + 1)] - sat[satIdx(r_hi + 1, b_lo)] + sat[satIdx(r_lo, b_lo)] > 0;
   }
+  // The nodes of the cells [r_lo, r_hi] × [b_lo, b_hi] (clamped): true if a stencil reaches one of them
+  // or `differs(node_r_lo, node_r_hi, beam)` for one of their beams.
+  template <class Differs>
+  bool anyFromStructure(int r_lo, int r_hi, int b_lo, int b_hi, Differs&& differs) const {
+    r_lo = std::clamp(r_lo, 0, bins_ - 1), r_hi = std::clamp(r_hi, 0, bins_ - 1);
+    b_lo = std::clamp(b_lo, 0, beams_ - 1), b_hi = std::clamp(b_hi, 0, beams_ - 1);
+    if (r_hi < r_lo || b_hi < b_lo) return false;
+    const int n_hi = std::min(r_hi + 1, bins_ - 1), nb_hi = std::min(b_hi + 1, beams_ - 1);
+    if (structure_->reached(r_lo, n_hi, b_lo, nb_hi)) return true;
+    for (int b = b_lo; b <= nb_hi; ++b)
+      if (differs(r_lo, n_hi, b)) return true;
+    return false;
+  }
   const float* data_;
   int levels_, bins_, beams_;
   float background_;
   size_t level_stride_;
   std::vector<float> cell_;
   std::vector<std::int32_t> sat_, sat_background_;
+  const model::TensorStructure* structure_ = nullptr;
 };
 
 // Sub-block edge (voxels) for the finer planning of large blocks.
@@ -380,7 +419,7 @@ struct FastContext {
         prep(p),
         az(s.azimuthMin(), s.azimuthMax()),
         beams(p.ds, s.azimuthMin(), s.azimuthMax()),
-        sampler(p.tensor, static_cast<float>(-c.model.first_return_free_log_odds)) {
+        sampler(p.tensor, static_cast<float>(-c.model.first_return_free_log_odds), &p.structure) {
     const Pose sensor_from_world = world_from_sonar.inverse();
     rot = sensor_from_world.rotationMatrix();
     trans = sensor_from_world.position();
@@ -654,9 +693,23 @@ FrameStats TensorIntegrator::integrate(map::OccupancyMap& map, const SonarDescri
   return apply(map, sonar, world_from_sonar, prepare(sonar, raw_image));
 }
 
+std::vector<float> TensorIntegrator::TensorStorage::take() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (free_.empty()) return {};
+  std::vector<float> out = std::move(free_.back());
+  free_.pop_back();
+  return out;
+}
+
+void TensorIntegrator::TensorStorage::give(std::vector<float> storage) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (free_.size() < kCapacity) free_.push_back(std::move(storage));
+}
+
 PreparedFrame TensorIntegrator::prepare(const SonarDescription& sonar, const PolarImage& raw_image) const {
-  return prepareImage(config_, sonar, raw_image,
-                      [&](const SonarDescription& ds) { return stencils_.get(ds, config_.model); });
+  std::vector<float> storage = storage_.take();
+  return prepareImage(
+      config_, sonar, raw_image, [&](const SonarDescription& ds) { return stencils_.get(ds, config_.model); }, &storage);
 }
 
 FrameStats TensorIntegrator::apply(map::OccupancyMap& map, const SonarDescription& sonar, const Pose& world_from_sonar,
@@ -743,6 +796,7 @@ FrameStats TensorIntegrator::apply(map::OccupancyMap& map, const SonarDescriptio
   const auto t2 = Clock::now();
   stats.allocate_s = seconds(t0, t1);
   stats.update_s = seconds(t1, t2);
+  storage_.give(std::move(prepared.tensor.data()));
   return stats;
 }
 

@@ -96,6 +96,7 @@ struct FrameStats {
 struct PreparedFrame {
   SonarDescription ds;  // the sonar after pooling: describes the tensor's grid
   model::ProbabilityTensor tensor;
+  model::TensorStructure structure;  // what the stencil path knows of the tensor (known = false otherwise)
   std::vector<double> last_return;  // per beam of ds: free-space limit (m), see the file comment
   std::uint64_t returns = 0;
   double preprocess_s = 0, tensor_s = 0;
@@ -137,8 +138,25 @@ class TensorIntegrator {
     mutable std::vector<std::shared_ptr<const model::ReturnStencils>> entries_;
   };
 
+  // Tensor storage handed back by apply() for the next prepare(): a frame's tensor (4–16 MB) is then
+  // not a fresh zeroed allocation with its page faults. Thread-safe; copies start empty.
+  class TensorStorage {
+   public:
+    TensorStorage() = default;
+    TensorStorage(const TensorStorage&) {}
+    TensorStorage& operator=(const TensorStorage&) { return *this; }
+    std::vector<float> take() const;
+    void give(std::vector<float> storage) const;
+
+   private:
+    static constexpr size_t kCapacity = 2;  // a streaming mapper has one frame in prepare, one in apply
+    mutable std::mutex mutex_;
+    mutable std::vector<std::vector<float>> free_;
+  };
+
   TensorIntegratorConfig config_;
   StencilCache stencils_;
+  TensorStorage storage_;
 };
 
 // The straightforward reference: every voxel of the FOV box, direct per-voxel evaluation of the tensor

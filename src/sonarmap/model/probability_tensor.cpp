@@ -42,6 +42,31 @@ ProbabilityTensor::ProbabilityTensor(int levels, int range_bins, int beams, std:
   level_step_ = levels > 1 ? (level_elevations_.back() - level_elevations_.front()) / (levels - 1) : 0.0;
 }
 
+ProbabilityTensor ProbabilityTensor::overStorage(int levels, int range_bins, int beams, std::vector<double> level_elevations,
+                                                 std::vector<float> storage) {
+  ProbabilityTensor t;
+  const size_t cells = checkedCells(levels, range_bins, beams);
+  if (level_elevations.size() != static_cast<size_t>(levels))
+    throw std::invalid_argument("ProbabilityTensor: one elevation per level expected");
+  t.levels_ = levels;
+  t.range_bins_ = range_bins;
+  t.beams_ = beams;
+  t.level_elevations_ = std::move(level_elevations);
+  t.level_step_ = levels > 1 ? (t.level_elevations_.back() - t.level_elevations_.front()) / (levels - 1) : 0.0;
+  t.data_ = std::move(storage);
+  t.data_.resize(cells);
+  return t;
+}
+
+bool TensorStructure::reached(int r0, int r1, int b0, int b1) const {
+  r0 = std::max(r0 - radius, 0), r1 = std::min(r1 + radius, rows - 1);
+  b0 = std::max(b0 - beam_reach, 0), b1 = std::min(b1 + beam_reach, cols - 1);
+  if (r1 < r0 || b1 < b0) return false;
+  const size_t w = static_cast<size_t>(cols) + 1;
+  auto at = [&](int r, int b) { return returns_sat[static_cast<size_t>(r) * w + static_cast<size_t>(b)]; };
+  return at(r1 + 1, b1 + 1) - at(r0, b1 + 1) - at(r1 + 1, b0) + at(r0, b0) > 0;
+}
+
 double ProbabilityTensor::elevationToLevel(double elevation) const {
   if (levels_ == 1 || level_step_ <= 0.0) return 0.0;
   return (elevation - level_elevations_.front()) / level_step_;
@@ -183,6 +208,32 @@ double firstReturnFree(const SonarDescription& sonar, const SensorModelConfig& c
   return o <= -3.0 ? -strength : 2.0 * strength * rangeFactor(CarvingMode::kCarving, o, cdf);
 }
 
+// The rows of one beam's first-return free space, from the same comparisons as firstReturnFree:
+// rows < background_end get exactly −strength (o ≤ −3), rows ≥ zero_start get 0, rows between the
+// taper. `first`: the beam's first return row (range_bins for a silent beam).
+struct FreeSpaceExtent {
+  int background_end = 0, zero_start = 0;
+};
+FreeSpaceExtent freeSpaceExtent(const SonarDescription& sonar, const ModelSigmas& sigma, int first, double silent_limit) {
+  const int rows = sonar.range_bins;
+  const double r_first = first < rows ? sonar.binCentre(first) : silent_limit;
+  // First row in [lo, hi) where pred holds (pred monotone: false … false true … true); hi if none.
+  auto first_where = [](int lo, int hi, auto&& pred) {
+    while (lo < hi) {
+      const int mid = lo + (hi - lo) / 2;
+      if (pred(mid)) hi = mid; else lo = mid + 1;
+    }
+    return lo;
+  };
+  FreeSpaceExtent e;
+  e.zero_start = first_where(0, std::min(first, rows), [&](int i) { return !(sonar.binCentre(i) < r_first); });
+  e.background_end = first_where(0, e.zero_start, [&](int i) {
+    const double o = std::isinf(r_first) ? -kWindowSupport : (sonar.binCentre(i) - r_first) / sigma.range;
+    return !(o <= -3.0);
+  });
+  return e;
+}
+
 // Function multiversioning where GCC has it (x86-64): the function is compiled for AVX2 and for the
 // baseline, and the loader picks by the CPU it runs on — never assuming the build machine's CPU.
 // Not under ThreadSanitizer: the loader runs the clones' resolver (an IFUNC) while relocating the
@@ -252,13 +303,49 @@ double silentLimit(const SonarDescription& sonar, const PolarImage& image, const
                                                        : silentBeamFreeRange(sonar, image, config.silent_beams);
 }
 
+// TensorStructure of a stencil-built tensor: the prefix counts of the image's returns, the stencils'
+// reach, and each beam's free-space rows (all zero without first-return free space).
+void fillStructure(const PolarImage& image, const ReturnStencils& stencils, const std::vector<FreeSpaceExtent>& extent,
+                   TensorStructure& s) {
+  const int rows = image.rows(), cols = image.cols();
+  s.known = true;
+  s.rows = rows;
+  s.cols = cols;
+  s.radius = stencils.rowRadius();
+  s.beam_reach = 0;
+  for (int cb = 0; cb < cols; ++cb) {
+    const ReturnStencils::Column c = stencils.column(cb);
+    if (c.count > 0) s.beam_reach = std::max({s.beam_reach, cb - c.first, c.first + c.count - 1 - cb});
+  }
+  const size_t w = static_cast<size_t>(cols) + 1;
+  s.returns_sat.assign(static_cast<size_t>(rows + 1) * w, 0);
+  for (int r = 0; r < rows; ++r) {
+    const float* pixels = image.rowData(r);
+    const std::int32_t* above = s.returns_sat.data() + static_cast<size_t>(r) * w;
+    std::int32_t* row = s.returns_sat.data() + static_cast<size_t>(r + 1) * w;
+    std::int32_t run = 0;
+    for (int b = 0; b < cols; ++b) {
+      run += pixels[b] != 0.0f;
+      row[b + 1] = above[b + 1] + run;
+    }
+  }
+  s.background_end.resize(static_cast<size_t>(cols));
+  s.zero_start.resize(static_cast<size_t>(cols));
+  for (int b = 0; b < cols; ++b) {
+    s.background_end[static_cast<size_t>(b)] = extent[static_cast<size_t>(b)].background_end;
+    s.zero_start[static_cast<size_t>(b)] = extent[static_cast<size_t>(b)].zero_start;
+  }
+}
+
 // The stencil path (TensorOptions::stencils): every return adds its beam's precomputed stencil, then the
 // first-return free space; in parallel over bands of rows, each band owning its rows of every level, so
 // every cell receives its contributions in the serial order (returns row by row, beam by beam). Only
 // the distinct levels are accumulated; the mirrored ones are copies (ReturnStencils::distinctLevels).
+// The tensor's storage may hold stale values (TensorOptions::storage): each band zeroes its rows of the
+// distinct levels before accumulating, in cache, and the mirrored levels are overwritten by the copy.
 void buildWithStencils(const SonarDescription& sonar, const PolarImage& image, const SensorModelConfig& config,
                        const ModelSigmas& sigma, const ReturnStencils& stencils, ProbabilityTensor& tensor,
-                       QcdfCounter& cdf) {
+                       QcdfCounter& cdf, TensorStructure* structure) {
   const int rows = image.rows(), cols = image.cols(), levels = tensor.levels();
   const int distinct = stencils.distinctLevels();
   const int radius = stencils.rowRadius(), stencil_rows = 2 * radius + 1;
@@ -267,6 +354,12 @@ void buildWithStencils(const SonarDescription& sonar, const PolarImage& image, c
   const bool use_max = config.combination == TensorCombination::kMax;
   const std::vector<int> first = free_space ? firstReturnRows(image) : std::vector<int>{};
   const double silent_limit = free_space ? silentLimit(sonar, image, config) : 0.0;
+  std::vector<FreeSpaceExtent> extent(static_cast<size_t>(cols));
+  if (free_space)
+    for (int j = 0; j < cols; ++j)
+      extent[static_cast<size_t>(j)] = freeSpaceExtent(sonar, sigma, first[static_cast<size_t>(j)], silent_limit);
+  const float background = static_cast<float>(-config.first_return_free_log_odds);
+  if (structure) fillStructure(image, stencils, extent, *structure);
   constexpr int kBand = 8;
   const int bands = (rows + kBand - 1) / kBand;
   const size_t level_stride = static_cast<size_t>(rows) * static_cast<size_t>(cols);
@@ -276,6 +369,10 @@ void buildWithStencils(const SonarDescription& sonar, const PolarImage& image, c
     std::vector<float> free_row(static_cast<size_t>(cols));
     for (int band = range.begin(); band != range.end(); ++band) {
       const int a = band * kBand, b = std::min(rows, a + kBand);
+      for (int l = 0; l < distinct; ++l)
+        std::fill_n(tensor.data().begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(l) * level_stride +
+                                                                         static_cast<size_t>(a) * static_cast<size_t>(cols)),
+                    static_cast<size_t>(b - a) * static_cast<size_t>(cols), 0.0f);
       for (int rb = std::max(0, a - radius); rb < std::min(rows, b + radius); ++rb) {
         const float* pixels = image.rowData(rb);
         const int d0 = std::max(-radius, a - rb), d1 = std::min(radius, b - 1 - rb);
@@ -294,10 +391,14 @@ void buildWithStencils(const SonarDescription& sonar, const PolarImage& image, c
         for (int i = a; i < b; ++i) {
           bool any = false;
           for (int beam = 0; beam < cols; ++beam) {
-            const int f = first[static_cast<size_t>(beam)];
-            const bool in_front = i < f;
+            // firstReturnFree, evaluated only in the taper: −strength before it, 0 from the return on.
+            const FreeSpaceExtent& e = extent[static_cast<size_t>(beam)];
+            const bool in_front = i < e.zero_start;
             free_row[static_cast<size_t>(beam)] =
-                in_front ? static_cast<float>(firstReturnFree(sonar, config, sigma, i, f, silent_limit, local)) : 0.0f;
+                i < e.background_end ? background
+                : in_front ? static_cast<float>(firstReturnFree(sonar, config, sigma, i, first[static_cast<size_t>(beam)],
+                                                                silent_limit, local))
+                           : 0.0f;
             any |= in_front;
           }
           if (!any) continue;
@@ -345,17 +446,21 @@ ProbabilityTensor buildProbabilityTensor(const SonarDescription& sonar, const Po
                                 std::to_string(sonar.range_bins) + " × " + std::to_string(sonar.beams));
   const ModelSigmas sigma = resolveSigmas(config, sonar);
   const int levels = config.elevation_levels;
-  ProbabilityTensor tensor(levels, sonar.range_bins, sonar.beams, tensorLevelElevations(sonar, levels));
+  if (options.structure) *options.structure = TensorStructure{};
   QcdfCounter cdf;
   if (options.stencils && options.scheme == TensorScheme::kSeparable && options.restrict_to_support &&
       options.stencils->matches(sonar, config)) {
-    buildWithStencils(sonar, image, config, sigma, *options.stencils, tensor, cdf);
+    ProbabilityTensor tensor = ProbabilityTensor::overStorage(
+        levels, sonar.range_bins, sonar.beams, tensorLevelElevations(sonar, levels),
+        options.storage ? std::move(*options.storage) : std::vector<float>{});
+    buildWithStencils(sonar, image, config, sigma, *options.stencils, tensor, cdf, options.structure);
     if (stats) {
       stats->qcdf_evaluations += cdf.evaluations;
       stats->returns += image.countNonZero();
     }
     return tensor;
   }
+  ProbabilityTensor tensor(levels, sonar.range_bins, sonar.beams, tensorLevelElevations(sonar, levels));
   Accumulator acc(tensor, config.combination, config.probability_epsilon);
 
   // h depends only on the level: 2 Qcdf per level for the whole tensor (A §6.2).

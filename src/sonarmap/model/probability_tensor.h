@@ -24,6 +24,10 @@ class ProbabilityTensor {
  public:
   ProbabilityTensor() = default;
   ProbabilityTensor(int levels, int range_bins, int beams, std::vector<double> level_elevations);
+  // The same shape over `storage`, resized to the cell count: cells it already had keep their (stale)
+  // values, so the caller must write every cell.
+  static ProbabilityTensor overStorage(int levels, int range_bins, int beams, std::vector<double> level_elevations,
+                                       std::vector<float> storage);
 
   int levels() const { return levels_; }
   int rangeBins() const { return range_bins_; }
@@ -64,6 +68,23 @@ enum class TensorScheme {
 
 class ReturnStencils;
 
+// What the stencil path knows of the tensor it built (TensorOptions::structure), so that a consumer
+// can recognise uniform parts without reading the tensor (the voxel update's block planning). A node
+// (bin i, beam j) that no return's stencil reaches holds the first-return free space F(i, j) in every
+// level: exactly the background −first_return_free_log_odds for i < background_end[j], 0 for
+// i ≥ zero_start[j], the taper between. A return at (rb, cb) reaches nodes with |i − rb| ≤ radius and
+// |j − cb| ≤ beam_reach. Elevation attribution keeps it valid: it rescales only cells with positive
+// evidence, which are reached ones.
+struct TensorStructure {
+  bool known = false;  // false: nothing is known (another build path); consumers read the tensor
+  int rows = 0, cols = 0, radius = 0, beam_reach = 0;
+  std::vector<std::int32_t> returns_sat;  // (rows + 1) × (cols + 1): returns in rows [0, i) × beams [0, j)
+  std::vector<int> background_end, zero_start;  // per beam, see above
+
+  // Does any return's stencil reach a node in rows [r0, r1] × beams [b0, b1] (inclusive)?
+  bool reached(int r0, int r1, int b0, int b1) const;
+};
+
 struct TensorOptions {
   TensorScheme scheme = TensorScheme::kSeparable;
   // false evaluates every return over the whole image (A's cost example counts it that way).
@@ -73,6 +94,12 @@ struct TensorOptions {
   // logarithm, in parallel over bands of range bins (TBB). The result equals the separable scheme's
   // up to float rounding and does not depend on the number of threads. Ignored when it does not apply.
   const ReturnStencils* stencils = nullptr;
+  // Filled by the stencil path (left `known = false` by the others).
+  TensorStructure* structure = nullptr;
+  // A buffer the stencil path takes for the tensor's cells instead of allocating a zeroed one (its
+  // contents do not matter: every cell is written). A caller that hands each frame's tensor storage
+  // back (std::move(tensor.data())) avoids a fresh allocation and its page faults per frame.
+  std::vector<float>* storage = nullptr;
 };
 
 struct TensorBuildStats {
