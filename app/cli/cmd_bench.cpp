@@ -86,7 +86,7 @@ int run(BenchCommand& c) {
   c.options.quality = !c.no_quality;
   const auto results = perf::runBenchSuite(c.options, [](const std::string& m) { std::cerr << "bench: " << m << "\n"; });
   if (c.json)
-    std::cout << perf::benchReportJson(results, c.options).dump(2) << "\n";
+    std::cout << perf::benchReportJson(results, c.options) << "\n";
   else
     std::cout << perf::benchReportTable(results);
   return 0;

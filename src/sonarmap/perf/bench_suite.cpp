@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -128,7 +129,7 @@ std::vector<BenchResult> runBenchSuite(const BenchOptions& options, const BenchP
   return results;
 }
 
-nlohmann::json benchReportJson(const std::vector<BenchResult>& results, const BenchOptions& options) {
+std::string benchReportJson(const std::vector<BenchResult>& results, const BenchOptions& options) {
   nlohmann::json j;
   j["hardware_threads"] = std::thread::hardware_concurrency();
   j["repetitions"] = options.repetitions;
@@ -159,7 +160,7 @@ nlohmann::json benchReportJson(const std::vector<BenchResult>& results, const Be
                                      {"class_mismatches", r.class_mismatches}};
     rows.push_back(row);
   }
-  return j;
+  return j.dump(2);
 }
 
 std::string benchReportTable(const std::vector<BenchResult>& results) {

@@ -5,7 +5,6 @@
 // All times are medians over `repetitions` steady-state frames.
 #include <cstdint>
 #include <functional>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -53,7 +52,8 @@ std::vector<BenchResult> runBenchSuite(const BenchOptions& options, const BenchP
 // Median of the values (the mean of the two middle ones for an even count); 0 for none.
 double median(std::vector<double> values);
 
-nlohmann::json benchReportJson(const std::vector<BenchResult>& results, const BenchOptions& options);
+// The results as JSON text (2-space indent); the JSON library stays in the .cpp (issue 11).
+std::string benchReportJson(const std::vector<BenchResult>& results, const BenchOptions& options);
 std::string benchReportTable(const std::vector<BenchResult>& results);
 
 }  // namespace sonarmap::perf
