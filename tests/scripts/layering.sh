@@ -12,9 +12,8 @@ set -euo pipefail
 src="$2/src/sonarmap"
 cd "$src"
 
-# TEMPORARY (issue 11): perf/bench_suite.h still exposes nlohmann and is being fixed in parallel by
-# another change; remove the entry when the header is clean (this script says when).
-allow=(perf/bench_suite.h)
+# Headers allowed to expose a parser type for now (none: perf/bench_suite.h was the last, issue 11).
+allow=()
 
 fail=0
 report() { echo "FAIL: $1" >&2; fail=1; }
@@ -49,6 +48,7 @@ for m in geometry image model map integrate esdf plan; do
         \"sonarmap/geometry/* | \"sonarmap/image/* | \"sonarmap/model/* | \"sonarmap/map/* | \"sonarmap/integrate/* | \
         \"sonarmap/esdf/* | \"sonarmap/plan/*) ;;
         \<Eigen/* | \<tbb/* | \<oneapi/*) ;;
+        \<immintrin.h\>) ;;  # the compiler's SIMD intrinsics (integrate/tensor_integrator_lanes.cpp), no library
         \<*/* | \<*.h\> | \"*) report "core file src/sonarmap/$f:${line%%:*} includes $inc (the core is Eigen + TBB only)" ;;
         *) ;;  # a standard header: <vector>, <cmath>, …
       esac
