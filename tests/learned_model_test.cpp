@@ -312,6 +312,19 @@ TEST(FirstReturnScore, DetectedEarlyMissedAndFrontPixels) {
   EXPECT_EQ(firstNonZeroRowPerColumn(mask), (std::vector<int>{2, -1, 1}));
 }
 
+// Found by learned_model_fuzz: a number beyond a double's range made the JSON parser throw
+// out_of_range, which escaped as an exception that is not std::runtime_error (abort in the fuzzer).
+TEST(LearnedModelFile, NumberBeyondADoubleIsAnErrorNamingTheFile) {
+  for (const std::string text : {"9999e999999000001018821448", "{\"version\": 1e99999}"}) {
+    try {
+      (void)io::learnedModelFromText(text, "model.json");
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("model.json"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(LearnedModelFile, RoundTripAndCorruptionDetection) {
   const LearnedModel m = smallModel();
   const auto dir = std::filesystem::temp_directory_path() / ("sonarmap_learned_" + std::to_string(::getpid()));

@@ -183,7 +183,7 @@ LearnedModelFile learnedModelFromText(const std::string& text, const std::string
   nlohmann::json doc;
   try {
     doc = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // parse_error, and out_of_range for a number beyond a double
     throw std::runtime_error(context + ": not valid JSON (truncated or corrupted learned-model file): " + e.what());
   }
   return learnedModelFromJson(doc, context);
