@@ -97,6 +97,21 @@ TEST(Convert, PosesFileIsCheckedAndCopied) {
   const ConvertResult r = convertToDataset(r1, (dir / "ds").string(), o);
   EXPECT_FALSE(r.static_pose);
   EXPECT_EQ(slurp(dir / "ds" / "poses.csv"), slurp(good));
+  // The optional std columns (docs/formats.md) pass through; an unknown or repeated column does not.
+  const std::string with_std = (dir / "std.csv").string();
+  std::ofstream(with_std) << "t,x,y,z,roll,pitch,yaw,pos_std_m,yaw_std_rad\n" << frames[0].time - 0.5 << ",0,0,0,0,0,0,0.3,0.01\n"
+                          << frames[2].time + 0.5 << ",1,0,0,0,0,0.1,0.4,0.02\n";
+  o.poses_path = with_std;
+  o.overwrite = true;
+  OculusReader r_std(kOculus);
+  convertToDataset(r_std, (dir / "ds").string(), o);
+  EXPECT_EQ(slurp(dir / "ds" / "poses.csv"), slurp(with_std));
+  for (const std::string header : {"t,x,y,z,roll,pitch,yaw,speed", "t,x,y,z,roll,pitch,yaw,pos_std_m,pos_std_m"}) {
+    std::ofstream(with_std) << header << "\n" << frames[0].time - 0.5 << ",0,0,0,0,0,0,0,0\n";
+    OculusReader r_bad(kOculus);
+    EXPECT_THROW(convertToDataset(r_bad, (dir / "ds").string(), o), std::runtime_error) << header;
+  }
+  o.overwrite = false;
   // A record that does not cover the frames is an error naming the file.
   const std::string shortp = (dir / "short.csv").string();
   std::ofstream(shortp) << "t,x,y,z,qw,qx,qy,qz\n" << frames[0].time << ",0,0,0,1,0,0,0\n" << frames[1].time << ",0,0,0,1,0,0,0\n";

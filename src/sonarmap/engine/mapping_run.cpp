@@ -49,20 +49,43 @@ void checkSensors(const MappingSource& source, const MappingConfig& config) {
   }
 }
 
+// The config with every tensor sensor's σ widened by the pose uncertainty (see runMapping's comment).
+MappingConfig inflatedForPoseUncertainty(const MappingConfig& config, const MappingSource& source,
+                                         std::map<std::string, model::ModelSigmas>& used) {
+  const std::optional<model::PoseUncertainty> u = source.poseUncertainty();
+  if (!u || !u->any()) return config;
+  MappingConfig out = config;
+  for (const auto& s : source.sensors()) {
+    if (config.chainFor(s.id).kind != integrate::ModelKind::kTensor) continue;
+    integrate::TensorIntegratorConfig c = config.integratorFor(s.id);
+    const model::ModelSigmas sigmas = model::resolveSigmas(c.model, s.downsampled(c.preprocess.downsample));
+    const model::ModelSigmas wide = model::inflateForPoseUncertainty(sigmas, *u, 0.5 * (s.range_min + s.range_max));
+    c.model.sigma_range = wide.range;
+    c.model.sigma_azimuth = wide.azimuth;
+    c.model.sigma_elevation = wide.elevation;
+    out.sensors[s.id] = c;
+    if (!out.sensor_chains.count(s.id)) out.sensor_chains[s.id] = config.chainFor(s.id);
+    used[s.id] = wide;
+  }
+  return out;
+}
+
 }  // namespace
 
-MappingResult runMapping(MappingSource& source, const MappingConfig& config, const ProgressCallback& progress,
+MappingResult runMapping(MappingSource& source, const MappingConfig& given_config, const ProgressCallback& progress,
                          const MappingRunOptions& options) {
-  config.validate();
+  given_config.validate();
   const auto t_start = Clock::now();
-  checkSensors(source, config);
+  checkSensors(source, given_config);
+  std::map<std::string, model::ModelSigmas> inflated;
+  const MappingConfig config = inflatedForPoseUncertainty(given_config, source, inflated);
   // Offline: never drop a frame, keep every pose (they are all pushed before the first frame).
   MappingConfig online = config;
   online.mapper.overload = OverloadPolicy::kBlock;
   online.mapper.pose_history_s = 0.0;
   const std::size_t frame_count = source.frameCount();
   const PoseRecord& poses = source.poses();
-  MappingResult result{map::OccupancyMap(config.map), {}, 0.0, {}, false};
+  MappingResult result{map::OccupancyMap(config.map), {}, 0.0, {}, false, {}};
   // The records by push order; the integration thread fills in the stats. Declared before the
   // mapper, so that its threads (and their callback) end before these go.
   std::vector<FrameRecord> records;
@@ -142,6 +165,7 @@ MappingResult runMapping(MappingSource& source, const MappingConfig& config, con
       throw std::runtime_error(source.framesName() + ": sensor '" + s.sensor + "': " + std::to_string(s.pushed - s.applied) +
                                " frames were not integrated (" + std::to_string(s.rejected) + " failed)");
   result.frames = std::move(records);
+  result.pose_inflated_sigmas = std::move(inflated);
   result.map = mapper.snapshot();
   result.total_s = since(t_start);
   return result;

@@ -15,6 +15,8 @@
 // directory), evicted blocks go to a BlockStore (io::DirectoryBlockStore keeps them on disk).
 #include <cstddef>
 #include <functional>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +27,7 @@
 #include "sonarmap/image/polar_image.h"
 #include "sonarmap/integrate/tensor_integrator.h"
 #include "sonarmap/map/occupancy_map.h"
+#include "sonarmap/model/sensor_model.h"
 
 namespace sonarmap::engine {
 
@@ -52,6 +55,9 @@ class MappingSource {
   // Frame i's raw polar image (rows = range bins, cols = beams of `sonar`, its sensor), checked against
   // the sensor (size, bit depth). Throws std::runtime_error naming the image and where(i).
   virtual PolarImage readImage(std::size_t i, const SonarDescription& sonar) = 0;
+  // The navigation's uncertainty for the whole run, if the source knows it (a dataset's poses.csv std
+  // columns: their root mean square over the pose samples). None by default.
+  virtual std::optional<model::PoseUncertainty> poseUncertainty() const { return std::nullopt; }
 };
 
 struct FrameRecord {
@@ -67,6 +73,8 @@ struct MappingResult {
   double total_s = 0.0;
   std::vector<Vec3> track;  // vehicle position at every frame time (consecutive repeats dropped), world m
   bool interrupted = false;  // MappingRunOptions::stop_requested stopped the run early
+  // Tensor sensors whose model σ the source's pose uncertainty widened: the σ used (see runMapping).
+  std::map<std::string, model::ModelSigmas> pose_inflated_sigmas;
 };
 
 // done = frames integrated so far, total = frames in the source. Called on the integration thread.
@@ -96,6 +104,13 @@ struct MappingRunOptions {
   BlockStore* block_store = nullptr;
 };
 
+// Pose uncertainty (MappingSource::poseUncertainty): the σ of every tensor sensor's model — the
+// config's, or derived from the sonar (model::resolveSigmas) — are widened by
+// model::inflateForPoseUncertainty at the sonar's mid-range ((range_min + range_max) / 2), once for
+// the run: a position error σ_p adds σ_p² to σ_r² and (σ_p / r)² to both angular variances, yaw adds to
+// azimuth, pitch/roll to elevation. Once per run rather than per frame because the streaming mapper
+// prepares a frame's tensor before its pose is known, and a σ per frame would rebuild the model's
+// stencils every frame. Learned sensors (no σ) are not widened.
 // Throws std::invalid_argument for a bad config, a per-sensor override naming no sensor of the source,
 // or a sensor whose tensor cannot fit (all before the first frame); std::runtime_error naming the frame
 // for a frame without a vehicle pose or whose image is bad.

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -49,8 +50,16 @@ std::string checkPoses(const std::string& path, double& t0, double& t1) {
   const auto header = splitCsv(line);
   const std::vector<std::string> quat = {"t", "x", "y", "z", "qw", "qx", "qy", "qz"};
   const std::vector<std::string> rpy = {"t", "x", "y", "z", "roll", "pitch", "yaw"};
-  if (header != quat && header != rpy)
-    throw std::runtime_error(path + ":1: header must be 't,x,y,z,qw,qx,qy,qz' or 't,x,y,z,roll,pitch,yaw', got '" + line + "'");
+  // Either attitude form, optionally followed by the std columns of docs/formats.md (each once).
+  const auto& base = header.size() >= quat.size() && std::equal(quat.begin(), quat.end(), header.begin()) ? quat : rpy;
+  bool ok = header.size() >= base.size() && std::equal(base.begin(), base.end(), header.begin());
+  for (std::size_t i = base.size(); ok && i < header.size(); ++i)
+    ok = (header[i] == "pos_std_m" || header[i] == "yaw_std_rad" || header[i] == "pitch_roll_std_rad") &&
+         std::find(header.begin() + static_cast<std::ptrdiff_t>(base.size()), header.begin() + static_cast<std::ptrdiff_t>(i), header[i]) ==
+             header.begin() + static_cast<std::ptrdiff_t>(i);
+  if (!ok)
+    throw std::runtime_error(path + ":1: header must be 't,x,y,z,qw,qx,qy,qz' or 't,x,y,z,roll,pitch,yaw', optionally followed by "
+                             "pos_std_m, yaw_std_rad, pitch_roll_std_rad; got '" + line + "'");
   text = line + "\n";
   std::size_t n = 0, lineno = 1;
   double last = -INFINITY;

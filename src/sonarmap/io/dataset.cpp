@@ -32,7 +32,9 @@ Vec3 geodeticToLocal(const GeodeticOrigin& origin, WorldFrame frame, double lati
 
 namespace {
 
-PoseRecord readPoses(const std::string& path, WorldFrame frame, const std::optional<GeodeticOrigin>& origin) {
+// `uncertainty`: filled per sample when the file has any of the std columns, else left empty.
+PoseRecord readPoses(const std::string& path, WorldFrame frame, const std::optional<GeodeticOrigin>& origin,
+                     std::vector<model::PoseUncertainty>& uncertainty) {
   const CsvTable t = readCsv(path);
   const int ct = t.column("t");
   if (ct < 0) throw std::runtime_error(path + ": header must have a 't' column");
@@ -55,6 +57,11 @@ PoseRecord readPoses(const std::string& path, WorldFrame frame, const std::optio
     if (ca[i] < 0)
       throw std::runtime_error(path + ": missing attitude column '" + (quaternion ? att_names[i] : rpy_names[i]) + "'");
   }
+  // Optional navigation standard deviations (docs/formats.md): they widen the sensor model.
+  const int cu[3] = {t.column("pos_std_m"), t.column("yaw_std_rad"), t.column("pitch_roll_std_rad")};
+  const char* const std_names[3] = {"pos_std_m", "yaw_std_rad", "pitch_roll_std_rad"};
+  const bool has_std = cu[0] >= 0 || cu[1] >= 0 || cu[2] >= 0;
+  uncertainty.clear();
   std::vector<TimedPose> samples;
   samples.reserve(t.rows.size());
   for (size_t r = 0; r < t.rows.size(); ++r) {
@@ -76,6 +83,17 @@ PoseRecord readPoses(const std::string& path, WorldFrame frame, const std::optio
     }
     s.pose = Pose(position, q);
     samples.push_back(s);
+    if (has_std) {
+      double v[3] = {0.0, 0.0, 0.0};
+      for (int i = 0; i < 3; ++i) {
+        if (cu[i] < 0) continue;
+        v[i] = t.number(r, cu[i]);
+        if (!(v[i] >= 0.0) || !std::isfinite(v[i]))
+          throw std::runtime_error(path + ": line " + std::to_string(t.lines[r]) + ": column '" + std_names[i] +
+                                   "': a standard deviation must be finite and >= 0, got " + std::to_string(v[i]));
+      }
+      uncertainty.push_back({v[0], v[1], v[2]});
+    }
   }
   if (samples.empty()) throw std::runtime_error(path + ": no poses");
   return PoseRecord(std::move(samples));
@@ -141,7 +159,7 @@ Dataset readDataset(const std::string& directory) {
     if (!ids.insert(d.sensors.back().id).second)
       throw std::runtime_error(yaml_path + ": sensors[" + std::to_string(i) + "]: duplicate id '" + d.sensors.back().id + "'");
   }
-  d.poses = readPoses(directory + "/" + d.poses_file, d.world_frame, d.origin);
+  d.poses = readPoses(directory + "/" + d.poses_file, d.world_frame, d.origin, d.pose_uncertainty);
   d.frames = readFrames(directory + "/" + d.frames_file, d);
   return d;
 }
@@ -166,12 +184,19 @@ void writeDatasetIndex(const Dataset& d) {
   e << YAML::EndSeq << YAML::EndMap;
   writeFileAtomically(d.directory + "/dataset.yaml", [&](std::ostream& o) { o << e.c_str() << "\n"; });
   writeFileAtomically(d.directory + "/" + d.poses_file, [&](std::ostream& o) {
-    o << "t,x,y,z,qw,qx,qy,qz\n" << std::setprecision(17);
-    for (const auto& p : d.poses.samples()) {
+    const bool with_std = d.pose_uncertainty.size() == d.poses.samples().size() && !d.pose_uncertainty.empty();
+    o << "t,x,y,z,qw,qx,qy,qz" << (with_std ? ",pos_std_m,yaw_std_rad,pitch_roll_std_rad" : "") << "\n" << std::setprecision(17);
+    for (size_t i = 0; i < d.poses.samples().size(); ++i) {
+      const TimedPose& p = d.poses.samples()[i];
       const Vec3& x = p.pose.position();
       const Quat& q = p.pose.rotation();
       o << p.time << ',' << x.x() << ',' << x.y() << ',' << x.z() << ',' << q.w() << ',' << q.x() << ',' << q.y() << ','
-        << q.z() << '\n';
+        << q.z();
+      if (with_std) {
+        const model::PoseUncertainty& u = d.pose_uncertainty[i];
+        o << ',' << u.position << ',' << u.yaw << ',' << u.pitch_roll;
+      }
+      o << '\n';
     }
   });
   writeFileAtomically(d.directory + "/" + d.frames_file, [&](std::ostream& o) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "sonarmap/geometry/pose_record.h"
+#include "sonarmap/model/sensor_model.h"
 #include "sonarmap/geometry/sonar.h"
 
 namespace sonarmap::io {
@@ -30,6 +31,9 @@ struct Dataset {
   WorldFrame world_frame = WorldFrame::kENU;
   std::vector<SonarDescription> sensors;
   PoseRecord poses;  // H_IR in the world frame
+  // Per pose sample (same order), from poses.csv's optional columns pos_std_m, yaw_std_rad,
+  // pitch_roll_std_rad (an absent column is 0); empty when the file has none of them.
+  std::vector<model::PoseUncertainty> pose_uncertainty;
   std::vector<FrameEntry> frames;
   std::optional<GeodeticOrigin> origin;
   std::string poses_file = "poses.csv";
@@ -45,7 +49,8 @@ struct Dataset {
 // times, frames naming unknown sensors, lat/lon poses without an origin.
 Dataset readDataset(const std::string& directory);
 
-// Writes dataset.yaml, poses.csv (t,x,y,z,qw,qx,qy,qz) and frames.csv atomically into
+// Writes dataset.yaml, poses.csv (t,x,y,z,qw,qx,qy,qz, plus the std columns when pose_uncertainty
+// has one entry per pose) and frames.csv atomically into
 // `dataset.directory` (created if needed). Images are the caller's to write.
 void writeDatasetIndex(const Dataset& dataset);
 

@@ -1,5 +1,6 @@
 #include "sonarmap/io/dataset_source.h"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "sonarmap/io/csv.h"
@@ -48,6 +49,22 @@ PolarImage DatasetSource::readImage(std::size_t i, const SonarDescription& sonar
     throw std::runtime_error(std::string(e.what()) + " (" + where(i) + ")");
   }
   return std::move(png.image);
+}
+
+std::optional<model::PoseUncertainty> DatasetSource::poseUncertainty() const {
+  const auto& u = dataset_.pose_uncertainty;
+  if (u.empty()) return std::nullopt;
+  model::PoseUncertainty rms;
+  for (const auto& p : u) {
+    rms.position += p.position * p.position;
+    rms.yaw += p.yaw * p.yaw;
+    rms.pitch_roll += p.pitch_roll * p.pitch_roll;
+  }
+  const double n = static_cast<double>(u.size());
+  rms.position = std::sqrt(rms.position / n);
+  rms.yaw = std::sqrt(rms.yaw / n);
+  rms.pitch_roll = std::sqrt(rms.pitch_roll / n);
+  return rms;
 }
 
 }  // namespace sonarmap::io

@@ -24,6 +24,8 @@ class DatasetSource : public engine::MappingSource {
   // The PNG, whose size must be the sensor's (beams × range bins) and whose bit depth must fit its
   // intensity_bits; std::runtime_error names the image and where(i).
   PolarImage readImage(std::size_t i, const SonarDescription& sonar) override;
+  // The root mean square of poses.csv's std columns over the pose samples; none without them.
+  std::optional<model::PoseUncertainty> poseUncertainty() const override;
 
  private:
   const Dataset& dataset_;

@@ -41,7 +41,9 @@ nlohmann::json mappingReport(const MappingResult& result, const Dataset& dataset
   nlohmann::json sigmas = nlohmann::json::object();
   for (const auto& s : dataset.sensors) {
     const auto& c = config.integratorFor(s.id);
-    const auto sg = model::resolveSigmas(c.model, s.downsampled(c.preprocess.downsample));
+    const auto inflated = result.pose_inflated_sigmas.find(s.id);  // widened by poses.csv's std columns
+    const auto sg = inflated != result.pose_inflated_sigmas.end() ? inflated->second
+                                                                  : model::resolveSigmas(c.model, s.downsampled(c.preprocess.downsample));
     sigmas[s.id] = {{"sigma_range_m", sg.range}, {"sigma_azimuth_deg", sg.azimuth * 180.0 / M_PI},
                     {"sigma_elevation_deg", sg.elevation * 180.0 / M_PI}};
   }

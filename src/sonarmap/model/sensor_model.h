@@ -93,6 +93,17 @@ ModelSigmas resolveSigmas(const SensorModelConfig& config, const SonarDescriptio
 ModelSigmas inflateForPoseUncertainty(const ModelSigmas& sigmas, double position_std, double yaw_std,
                                       double pitch_roll_std, double range);
 
+// Standard deviations of a navigation solution (poses.csv's optional columns, docs/formats.md).
+struct PoseUncertainty {
+  double position = 0.0;    // m, of each position coordinate
+  double yaw = 0.0;         // rad
+  double pitch_roll = 0.0;  // rad, of pitch and of roll
+  bool any() const { return position > 0.0 || yaw > 0.0 || pitch_roll > 0.0; }
+};
+inline ModelSigmas inflateForPoseUncertainty(const ModelSigmas& sigmas, const PoseUncertainty& u, double range) {
+  return inflateForPoseUncertainty(sigmas, u.position, u.yaw, u.pitch_roll, range);
+}
+
 // Range factor f (no carving) or fc (carving) at normalized offset o.
 template <class Cdf>
 double rangeFactor(CarvingMode mode, double o, Cdf& cdf) {
