@@ -62,6 +62,47 @@ TEST(Aris, BeamCountsFromPingMode) {
   EXPECT_EQ(arisBeamsFromPingMode(13), 0);
 }
 
+// A few entries of each table against the SDK files' text (beam-width-metrics/BeamWidths_*.h,
+// "center" column), and what the tables say about the lenses.
+TEST(Aris, BeamAnglesAreTheSdkTables) {
+  const auto at = [](int beams, bool tele, int k) { return arisBeamAnglesDeg(beams, tele)[static_cast<std::size_t>(k)]; };
+  EXPECT_EQ(at(64, false, 0), -14.703);   // DEFINE_BEAMWIDTH(0, -14.703, -14.945, -14.484)
+  EXPECT_EQ(at(64, false, 29), -1.242);   // (29, -1.242, …)
+  EXPECT_EQ(at(64, false, 63), 14.703);
+  EXPECT_EQ(at(128, false, 57), -1.600);  // (57, -1.600, …)
+  EXPECT_EQ(at(128, false, 127), 14.705);
+  EXPECT_EQ(at(48, false, 0), -13.5735);  // DEFINE_BEAMWIDTH3(0, -13.5735, …)
+  EXPECT_EQ(at(48, false, 30), 4.3823);
+  EXPECT_EQ(at(96, false, 47), -0.1757);  // the 96-beam table is not symmetric: (47, -0.1757), (48, 0.1706)
+  EXPECT_EQ(at(96, false, 48), 0.1706);
+  EXPECT_EQ(at(96, false, 95), 13.8759);
+  EXPECT_EQ(at(48, true, 18), -1.680);    // telephoto 48: (18, -1.680, …)
+  EXPECT_EQ(at(96, true, 76), 4.526);     // telephoto 96: (76, 4.526, …)
+  EXPECT_TRUE(arisBeamAnglesDeg(64, true).empty());  // the SDK has no ARIS 3000 telephoto table
+  for (int beams : {48, 64, 96, 128})
+    for (bool tele : {false, true}) {
+      const auto t = arisBeamAnglesDeg(beams, tele);
+      if (t.empty()) continue;
+      EXPECT_EQ(t.size(), static_cast<std::size_t>(beams));
+      for (std::size_t k = 1; k < t.size(); ++k) EXPECT_LT(t[k - 1], t[k]) << beams << " beams, beam " << k;
+    }
+  // Non-uniform: the ARIS 3000 64-beam spacing is 0.438° at the edge and 0.498° at the centre.
+  EXPECT_NEAR(at(64, false, 1) - at(64, false, 0), 0.438, 1e-9);
+  EXPECT_NEAR(at(64, false, 32) - at(64, false, 31), 0.498, 1e-9);
+  // A frame header picks the table; without one (3000 + telephoto) the uniform 15° spread remains.
+  ArisFrameHeader h;
+  h.ping_mode = 6;  // 64 beams
+  h.sample_period_us = 20;
+  h.sound_speed = 1500.0f;
+  h.samples_per_beam = 100;
+  h.sample_start_delay_us = 2000;
+  EXPECT_NEAR(arisSonar(h).bearings[29], -1.242 * kDeg, 1e-15);
+  h.large_lens = 1;
+  EXPECT_NEAR(arisSonar(h).fieldOfView(), 15.0 * kDeg, 1e-12);
+  h.ping_mode = 3;  // 96 beams, telephoto
+  EXPECT_NEAR(arisSonar(h).bearings[95], 7.419 * kDeg, 1e-15);
+}
+
 TEST(Aris, RoundTrip) {
   for (int beams : {48, 64, 96, 128}) {
     const auto frames = makeFrames(beams, 200, 3);
@@ -87,8 +128,10 @@ TEST(Aris, RoundTrip) {
       EXPECT_NEAR(s.binSize(), 0.015, 1e-12);
       EXPECT_NEAR(s.binCentre(0), 1.5, 1e-12);  // sample 0 sits at WindowStart
       EXPECT_NEAR(s.binCentre(199), 1.5 + 199 * 0.015, 1e-9);
-      const double fov = (beams == 64 || beams == 128 ? 30.0 : 28.0) * kDeg;
-      EXPECT_NEAR(s.fieldOfView(), fov, 1e-12);
+      // The SDK's measured table (io/detail/aris_beam_tables.h), not a uniform spread.
+      const auto table = arisBeamAnglesDeg(beams, false);
+      ASSERT_EQ(table.size(), static_cast<std::size_t>(beams));
+      for (int k = 0; k < beams; ++k) EXPECT_NEAR(s.bearings[static_cast<std::size_t>(k)], table[static_cast<std::size_t>(k)] * kDeg, 1e-15);
       EXPECT_LT(s.bearings.front(), 0.0);  // column 0 = ARIS beam 0 = right-most = most negative azimuth
       EXPECT_NEAR(s.elevation_aperture, 14.0 * kDeg, 1e-12);
       EXPECT_EQ(f.metadata.at("gain_db"), 12.0);

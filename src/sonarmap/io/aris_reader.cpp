@@ -4,6 +4,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "sonarmap/io/detail/aris_beam_tables.h"
+
 namespace sonarmap::io {
 namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
@@ -17,6 +19,18 @@ int arisBeamsFromPingMode(std::uint32_t ping_mode) {
   if (ping_mode >= 6 && ping_mode <= 8) return 64;
   if (ping_mode >= 9 && ping_mode <= 12) return 128;
   return 0;
+}
+
+std::span<const double> arisBeamAnglesDeg(int beams, bool large_lens) {
+  // The SDK's lookup (BeamWidths Metrics.cs): the beam count names the sonar (ping modes 1–5: 1800/1200,
+  // 6–12: 3000), the lens picks the file.
+  switch (beams) {
+    case 48: return large_lens ? std::span<const double>(detail::kArisTelephoto_48) : std::span<const double>(detail::kAris1800_1200_48);
+    case 96: return large_lens ? std::span<const double>(detail::kArisTelephoto_96) : std::span<const double>(detail::kAris1800_96);
+    case 64: return large_lens ? std::span<const double>() : std::span<const double>(detail::kAris3000_64);
+    case 128: return large_lens ? std::span<const double>() : std::span<const double>(detail::kAris3000_128);
+    default: return {};
+  }
 }
 
 double arisFieldOfView(int beams, bool large_lens) {
@@ -81,6 +95,11 @@ SonarDescription arisSonar(const ArisFrameHeader& h, const std::string& sensor_i
   SonarDescription s = SonarDescription::Uniform(sensor_id, beams, arisFieldOfView(beams, h.large_lens != 0),
                                                  static_cast<int>(h.samples_per_beam), range_min,
                                                  range_min + h.samples_per_beam * delta, arisElevationAperture(), 8);
+  const std::span<const double> table = arisBeamAnglesDeg(beams, h.large_lens != 0);
+  if (static_cast<int>(table.size()) == beams) {
+    s.bearings.clear();
+    for (double deg : table) s.bearings.push_back(deg * kDeg);  // the measured, non-uniform centres
+  }
   s.validate();
   return s;
 }

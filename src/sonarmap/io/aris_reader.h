@@ -18,9 +18,10 @@
 // Conventions (docs/formats.md): ARIS beam 0 is the right-most beam, beams count right to left.
 // sonarmap's column 0 is the most negative azimuth = towards −y = right: so column c = ARIS beam c,
 // no flip, and azimuth increases with the beam index (the SDK's beam-width tables agree: beam 0 of
-// the ARIS 3000 64-beam lens is at −14.7°). Bearing table: uniform approximation over the lens's
-// field of view (arisFieldOfView); the SDK's measured composite table of the ARIS 3000
-// 64-beam lens deviates from it by up to 0.097° (≈ 0.2 beam spacings).
+// the ARIS 3000 64-beam lens is at −14.7°). Bearing table: the instrument's measured, non-uniform
+// beam angles from the SDK (arisBeamAnglesDeg, io/detail/aris_beam_tables.h); a configuration the
+// SDK has no table for (an ARIS 3000 with the telephoto lens) falls back to a uniform spread over
+// arisFieldOfView.
 // Range: sample k is at WindowStart + k·Δ with WindowStart = SampleStartDelay·1e-6·c/2 and
 // Δ = SamplePeriod·1e-6·c/2; sonarmap bin k is centred at range_min + (k + ½)Δ, so
 // range_min = WindowStart − Δ/2 and range_max = range_min + SamplesPerBeam·Δ.
@@ -67,7 +68,11 @@ struct ArisFrameHeader {
 
 // 48, 96, 64 or 128 (aris-file-sdk PingModeConfiguration); 0 for an invalid ping mode.
 int arisBeamsFromPingMode(std::uint32_t ping_mode);
-// Horizontal field of view (rad) of the uniform bearing approximation: ARIS 3000 (64/128 beams)
+// The SDK's centre angle of every beam, degrees, beam 0 first (strictly increasing), for a lens of
+// `beams` beams (48/96: ARIS 1800/1200, 64/128: ARIS 3000) with or without the telephoto lens;
+// empty when the SDK has no table (64/128 beams with the telephoto lens).
+std::span<const double> arisBeamAnglesDeg(int beams, bool large_lens);
+// Horizontal field of view (rad) of the uniform fallback: ARIS 3000 (64/128 beams)
 // 30°, ARIS 1800/1200 (48/96 beams) 28°, telephoto lens 15°.
 double arisFieldOfView(int beams, bool large_lens);
 // Vertical opening (rad): 14° for all ARIS models with the standard lens (Sound Metrics data sheets).
