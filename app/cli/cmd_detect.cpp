@@ -1,12 +1,15 @@
 // sonarmap detect: the return mask `sonarmap map` would use for one image, at the image's own
 // resolution (255 = return, 0 = none). Same code path as the mapper: preprocessImage with the
 // config's preprocessing of that sensor (pooling, then detection), then each pooled pixel's decision
-// is copied back to the k × k raw pixels it covers.
+// is copied back to the k × k raw pixels it covers. With `model.kind: learned` for the sensor it is
+// source B's chain instead (integrate/sensor_chain.h): the pixels whose Bayesian image exceeds ½,
+// at the raw resolution (that chain neither pools nor thresholds).
 #include <iostream>
 
 #include "command.h"
 #include "sonarmap/image/detection.h"
 #include "sonarmap/image/preprocess.h"
+#include "sonarmap/integrate/sensor_chain.h"
 #include "sonarmap/io/config.h"
 #include "sonarmap/io/png_image.h"
 #include "sonarmap/io/sonar_yaml.h"
@@ -40,8 +43,28 @@ int run(const DetectCommand& c) {
                                 std::to_string(png.image.rows()) + " (beams × range bins) but " + c.sonar_path +
                                 " describes " + std::to_string(sonar.beams) + " × " + std::to_string(sonar.range_bins));
   io::requireSensorBitDepth(png, c.image_path, sonar);
-  const PolarImage detected = preprocessImage(png.image, pre);
-  PolarImage mask = upsampleMask(detected, pre.downsample, png.image.rows(), png.image.cols());
+  const integrate::SensorChainConfig& chain = config.chainFor(sonar.id);
+  PolarImage mask;
+  std::string method;
+  if (chain.kind == integrate::ModelKind::kLearned) {
+    // The mapper's own chain, so the mask is exactly the pixels `map` counts as returns.
+    const std::string field = c.config_path + ": " +
+                              (config.sensor_chains.count(sonar.id) ? "sensors." + sonar.id + ".model.learned_model_file"
+                                                                     : "model.learned_model_file");
+    try {
+      integrate::checkLearnedModelFits(*chain.learned_model, sonar, chain.learned_model_file);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(field + ": " + e.what());
+    }
+    const integrate::SensorChain learned(config.integratorFor(sonar.id), chain);
+    mask = integrate::learnedReturnMask(learned.prepare(sonar, png.image));
+    method = "learned model " + chain.learned_model_file + " (Bayesian image > 0.5, no pooling)";
+  } else {
+    const PolarImage detected = preprocessImage(png.image, pre);
+    mask = upsampleMask(detected, pre.downsample, png.image.rows(), png.image.cols());
+    method = "detector " + toString(pre.detection.detector) + ", pooling " + std::to_string(pre.downsample) + " × " +
+             std::to_string(pre.downsample);
+  }
   size_t kept = 0;
   for (float& v : mask.data()) {
     v = v != 0.0f ? 255.0f : 0.0f;
@@ -50,8 +73,7 @@ int run(const DetectCommand& c) {
   io::writeGreyPng(c.output, mask, 8);
   const double fraction = mask.data().empty() ? 0.0 : static_cast<double>(kept) / static_cast<double>(mask.data().size());
   std::cout << c.output << ": " << kept << " of " << mask.data().size() << " pixels are returns (" << 100.0 * fraction
-            << " %), detector " << toString(pre.detection.detector) << ", pooling " << pre.downsample << " × "
-            << pre.downsample << "\n";
+            << " %), " << method << "\n";
   return 0;
 }
 

@@ -62,11 +62,22 @@ ChainPreparedFrame SensorChain::prepare(const SonarDescription& sonar, const Pol
   const auto t0 = Clock::now();
   out.detection_probability = chain_.learned_model->detectionProbability(raw_image);
   out.noise_probability = chain_.learned_model->noiseProbability(raw_image);
-  // A "return" of the learned chain: a pixel the Bayesian image [B 3-7] calls more likely an object.
-  for (size_t i = 0; i < out.detection_probability.data().size(); ++i)
-    out.returns += out.detection_probability.data()[i] > out.noise_probability.data()[i];
   out.lookup_s = since(t0);
+  out.returns = learnedReturnMask(out).countNonZero();
   return out;
+}
+
+PolarImage learnedReturnMask(const ChainPreparedFrame& prepared) {
+  if (prepared.kind != ModelKind::kLearned)
+    throw std::invalid_argument("learnedReturnMask: the frame was prepared by the tensor chain (model.kind tensor)");
+  const PolarImage& det = prepared.detection_probability;
+  const PolarImage& noise = prepared.noise_probability;
+  if (det.rows() != noise.rows() || det.cols() != noise.cols())
+    throw std::invalid_argument("learnedReturnMask: detection and noise probabilities differ in size");
+  PolarImage mask(det.rows(), det.cols());
+  // A "return" of the learned chain: a pixel the Bayesian image calls more likely an object.
+  for (size_t i = 0; i < det.data().size(); ++i) mask.data()[i] = det.data()[i] > noise.data()[i] ? 1.0f : 0.0f;
+  return mask;
 }
 
 FrameStats SensorChain::apply(map::OccupancyMap& map, const SonarDescription& sonar, const Pose& world_from_sonar,

@@ -63,6 +63,12 @@ struct ChainPreparedFrame {
   double lookup_s = 0;                     // kLearned: the two lookups, wall clock
 };
 
+// The learned chain's returns, at the raw image's resolution: 1 where the Bayesian image [B 3-7]
+// exceeds ½ (P(I | occupied) > P(I | empty)), 0 elsewhere — what ChainPreparedFrame::returns counts
+// and what `sonarmap detect` writes for model.kind learned. Throws std::invalid_argument for a frame
+// prepared by the tensor chain (its returns are the preprocessed image's, see preprocessImage).
+PolarImage learnedReturnMask(const ChainPreparedFrame& prepared);
+
 class SensorChain {
  public:
   // Throws std::invalid_argument for a bad config, or kLearned without a loaded model (naming the file).
