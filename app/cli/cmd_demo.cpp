@@ -1,7 +1,8 @@
-// sonarmap demo: the whole chain on a built-in scene (the lakebed by default; the bridge, source B's
-// pylons and berm seen by a horizontal and a vertical sonar, with --scenario bridge): simulate → map at the defaults → ESDF → plan from the start of
-// the vehicle's track to its end → evaluate against the ground truth → DIR/report.html. Each step is
-// the sub-command a user would run, with its own checks.
+// sonarmap demo: the whole chain on a built-in scene (by default the bridge: source B's pylons and
+// berm seen by a horizontal and a vertical sonar; `--scenario lakebed` for source A's): simulate → map
+// at the defaults → ESDF → plan from the start of the vehicle's track to its end (the passage under
+// the bridge) → evaluate against the ground truth → DIR/report.html. Each step is the sub-command a
+// user would run, with its own checks.
 #include <unistd.h>
 
 #include <chrono>
@@ -11,6 +12,7 @@
 
 #include "command.h"
 #include "run_command.h"
+#include "sonarmap/io/atomic_file.h"
 #include "sonarmap/io/esdf_file.h"
 
 namespace sonarmap::cli {
@@ -18,13 +20,28 @@ namespace {
 
 struct DemoCommand {
   std::string output = "sonarmap_demo";
-  // The lakebed: the bridge at its 0.1 m default voxels is 200 M observed voxels (a 60 m range), and
-  // although the defaults no longer mark them occupied (7.5 % are), mapping it takes 2 min and 5.9 GB
-  // and `evaluate` on it did not finish in 19 min (docs/report.md). `--scenario bridge` runs it anyway.
-  std::string scenario = "lakebed";
-  int frames = 30;  // 0 = the scenario's
+  std::string scenario = "bridge";
+  int frames = 0;  // 0 = the scenario's own (the bridge: 62 pings of each sonar)
+  // Voxel edge of the demo's map; 0 = kBridgeDemoVoxel for the bridge, the mapping default otherwise.
+  // Why not the 0.1 m default on the bridge: its 60 m range makes 200 M observed voxels, 5.9 GB and
+  // ~2 min to map plus ~12 min to evaluate (docs/report.md); at 0.25 m the whole demo takes about a
+  // minute and ~0.5 GB, with the same pylons in view.
+  double voxel_size_m = 0;
   bool quiet = false;
 };
+
+constexpr double kBridgeDemoVoxel = 0.25;  // m
+
+// The demo's only departure from the mapping defaults, written where the user sees it and can reuse it.
+std::string demoMapConfig(double voxel_size_m) {
+  std::ostringstream o;
+  o.precision(10);
+  o << "# Written by `sonarmap demo`: the mapping defaults except the voxel edge\n"
+       "# (`sonarmap config --defaults` lists every key).\n"
+       "map:\n  voxel_size_m: "
+    << voxel_size_m << "\n";
+  return o.str();
+}
 
 constexpr int kExitNoPath = 3;        // `sonarmap plan`: no path (documented there); the demo reports it
 constexpr double kVehicleRadius = 0.5;  // m, a REMUS-class vehicle (docs/esdf_planning.md)
@@ -37,8 +54,19 @@ std::string pointText(const Vec3& p) {
   return o.str();
 }
 
+// With --quiet the steps' own summaries (each sub-command's stdout) are dropped too, so that only
+// the demo's final line is printed; their errors still reach stderr.
 int runStep(std::size_t i, std::size_t n, const std::string& what, const std::vector<std::string>& args, bool quiet) {
-  if (!quiet) std::cerr << "[" << i << "/" << n << "] " << what << " …" << std::endl;
+  if (!quiet) {
+    std::cerr << "[" << i << "/" << n << "] " << what << " …" << std::endl;
+    return runCommand(args);
+  }
+  std::ostringstream dropped;
+  std::streambuf* const stdout_buffer = std::cout.rdbuf(dropped.rdbuf());
+  struct Restore {
+    std::streambuf* buffer;
+    ~Restore() { std::cout.rdbuf(buffer); }
+  } restore{stdout_buffer};
   return runCommand(args);
 }
 
@@ -52,8 +80,20 @@ int run(const DemoCommand& c) {
   if (c.frames > 0) simulate.insert(simulate.end(), {"--frames", std::to_string(c.frames)});
   if (int code = runStep(1, kSteps, "simulating the " + c.scenario + " scene", simulate, c.quiet)) return code;
   std::vector<std::string> mapping = {"map", dataset, "-o", map};
+  double voxel = c.voxel_size_m;
+  if (voxel <= 0 && fs::path(c.scenario).filename() == "bridge") voxel = kBridgeDemoVoxel;
+  std::string what = "mapping it with every sonar at the defaults";
+  if (voxel > 0) {
+    const std::string config = c.output + "/map_config.yaml";
+    const std::string text = demoMapConfig(voxel);
+    io::writeFileAtomically(config, [&](std::ostream& out) { out << text; });
+    mapping.insert(mapping.end(), {"-c", config});
+    std::ostringstream v;
+    v << voxel;
+    what += " (voxels " + v.str() + " m: " + config + ")";
+  }
   if (c.quiet) mapping.push_back("-q");
-  if (int code = runStep(2, kSteps, "mapping it with every sonar at the defaults", mapping, c.quiet)) return code;
+  if (int code = runStep(2, kSteps, what, mapping, c.quiet)) return code;
   const std::vector<Vec3> track = io::readTrackCsv(map + "/track.csv");
   if (track.size() < 2) throw std::runtime_error(map + "/track.csv: fewer than two track points, nothing to plan");
   const std::string start = pointText(track.front()), goal = pointText(track.back());
@@ -82,12 +122,15 @@ int run(const DemoCommand& c) {
 }
 
 const bool registered = registerCommand(
-    "demo", "Simulate a built-in scene (lakebed, 30 frames), map it at the defaults, build the ESDF, plan through it, evaluate, write DIR/report.html",
+    "demo", "Simulate a built-in scene (the bridge; --scenario lakebed), map it at the defaults, build the ESDF, plan through it, evaluate, write DIR/report.html",
     [](CLI::App& sub) -> std::function<int()> {
       auto c = std::make_shared<DemoCommand>();
       sub.add_option("-o,--output", c->output, "Output folder (dataset/, map/, report.html)");
-      sub.add_option("--scenario", c->scenario, "Built-in scenario or scenario YAML (lakebed; bridge: minutes and ~6 GB at 0.1 m, docs/report.md)");
+      sub.add_option("--scenario", c->scenario, "Built-in scenario (bridge, lakebed, harbour) or scenario YAML");
       sub.add_option("--frames", c->frames, "Frames to simulate (0 = the scenario's own count)")->check(CLI::NonNegativeNumber);
+      sub.add_option("--voxel", c->voxel_size_m,
+                     "Voxel edge of the map, m (0 = 0.25 for the bridge, whose 0.1 m default needs ~6 GB; the default otherwise)")
+          ->check(CLI::Range(0.0, 100.0));
       sub.add_flag("-q,--quiet", c->quiet, "Only the final line");
       return [c] { return run(*c); };
     });

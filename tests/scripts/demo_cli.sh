@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# sonarmap demo, shrunk (the lakebed scene, 4 frames): every step runs and the report holds the map,
+# sonarmap demo, shrunk (the lakebed scene, 4 frames; then the default bridge, 3 pings): every step runs and the report holds the map,
 # the ESDF slice, the planned route and the evaluation. The full bridge demo is the quick start.
 # $1 = sonarmap binary, $2 = source dir, $3 = build dir.
 set -euo pipefail
@@ -27,3 +27,35 @@ print("demo: plan success", plan["success"], "length", plan.get("path_length_m")
 PY
 # In a pipe the demo prints its steps on stderr and nothing else there.
 grep -q "^\[6/6\] writing the report" "$WORK/err.txt" || fail "step lines missing: $(cat "$WORK/err.txt")"
+
+# The default scene is the bridge, mapped at the demo's 0.25 m (its 0.1 m default needs ~6 GB): the
+# voxel edge is in DIR/map_config.yaml, and the run really used it. Shrunk to 3 pings per sonar.
+"$SONARMAP" demo -o "$WORK/b" --frames 3 -q >"$WORK/bout.txt" 2>"$WORK/berr.txt" \
+  || fail "bridge demo failed: $(cat "$WORK/berr.txt")"
+# --quiet: the final line only, nothing on stderr.
+grep -q "^demo finished" "$WORK/bout.txt" || fail "bridge demo: no final line"
+[ "$(wc -l <"$WORK/bout.txt")" -eq 1 ] || fail "-q printed more than the final line: $(cat "$WORK/bout.txt")"
+[ ! -s "$WORK/berr.txt" ] || fail "-q printed on stderr: $(cat "$WORK/berr.txt")"
+grep -q "voxel_size_m: 0.25" "$WORK/b/map_config.yaml" || fail "map_config.yaml: $(cat "$WORK/b/map_config.yaml")"
+python3 - "$WORK/b/map/run.json" "$WORK/b/dataset/dataset.yaml" <<'PY'
+import json, sys
+run = json.load(open(sys.argv[1]))
+def find(d, key):
+    if isinstance(d, dict):
+        for k, v in d.items():
+            if k == key: return v
+            r = find(v, key)
+            if r is not None: return r
+    if isinstance(d, list):
+        for v in d:
+            r = find(v, key)
+            if r is not None: return r
+vs = find(run, "voxel_size_m")
+assert vs == 0.25, vs
+ids = open(sys.argv[2]).read()
+assert "id: horizontal" in ids and "id: vertical" in ids, "the bridge has both sonars"
+print("bridge demo: voxel", vs)
+PY
+# A negative voxel is refused by name.
+if "$SONARMAP" demo -o "$WORK/n" --voxel -1 >/dev/null 2>"$WORK/nerr.txt"; then fail "--voxel -1 accepted"; fi
+grep -q -- "--voxel" "$WORK/nerr.txt" || fail "--voxel error does not name the option: $(cat "$WORK/nerr.txt")"
