@@ -88,9 +88,10 @@ function viewSection(d) {
       `each cell coloured by its most probable voxel) for ${format(v.total_occupied)} occupied voxels of ${format(v.voxel_size_m)} m.`
     : `Showing all ${format(v.total_occupied)} occupied voxels of ${format(v.voxel_size_m)} m.`;
   const container = h('div', { id: 'view3d' });
-  const s = section('view3d', '3-D map', h('p', {}, note), h('p', {}, 'Probability classes (source B): ', ...classes,
+  const noteElement = h('p', {}, note);
+  const s = section('view3d', '3-D map', noteElement, h('p', {}, 'Probability classes (source B): ', ...classes,
                     ' · track: blue · planned path: green · ground truth: white wireframe. Drag to orbit, scroll to zoom.'), container);
-  return { element: s, container };
+  return { element: s, container, note: noteElement };
 }
 
 function main() {
@@ -106,6 +107,10 @@ function main() {
   root.append(imagesSection('frames', 'Sample frames', 'Raw sonar image, the detected returns the mapper used, and the Bayesian image where a learned model is given.', d.frames));
   root.append(imagesSection('model', 'Sensor model', 'Elevation levels of the probability tensor of one frame (log-odds).', d.tensor));
   window.sonarmapViewer = createViewer(view.container, d);
+  const st = window.sonarmapViewer.stats;
+  if (st.coarse_cells > 0)
+    view.note.append(` While the camera moves, the view draws ${format(st.coarse_cells)} cells of ${format(st.coarse_cell_size_m)} m ` +
+                     '(the same merge once more) and returns to this detail when it stops.');
 }
 
 main();

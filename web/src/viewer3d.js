@@ -69,6 +69,32 @@ export function exposedFaceMesh(centres, classes, count, size, colours) {
   return new THREE.Mesh(geometry, new THREE.MeshLambertMaterial({ vertexColors: true }));
 }
 
+// One level coarser: cells of twice the edge, each taking its most probable child's class (the
+// lowest class index, the rule app/report/voxel_cells.cpp merges by). The view draws these while the
+// camera moves, where software WebGL is too slow for the full mesh of a large map, and the full
+// mesh again when it stops. Centres are (i + 0.5) * size, as the C++ side writes them.
+export function coarserCells(centres, classes, count, size) {
+  const merged = new Map();
+  for (let i = 0; i < count; ++i) {
+    const j = [0, 1, 2].map((a) => Math.floor(Math.round(centres[3 * i + a] / size - 0.5) / 2));
+    const key = `${j[0]},${j[1]},${j[2]}`;
+    const prev = merged.get(key);
+    if (prev === undefined || classes[i] < prev.cls) merged.set(key, { j, cls: classes[i] });
+  }
+  const out = { centres: new Float32Array(3 * merged.size), classes: new Uint8Array(merged.size), count: merged.size, size: 2 * size };
+  let k = 0;
+  for (const { j, cls } of merged.values()) {
+    for (let a = 0; a < 3; ++a) out.centres[3 * k + a] = (j[a] + 0.5) * out.size;
+    out.classes[k++] = cls;
+  }
+  return out;
+}
+
+// Above this many cells the view switches to the coarser mesh while the camera moves: at the 6-frame
+// lakebed's 14 k cells the full mesh orbited at 9–11 fps on the shared machine, at 40 k at 5 fps.
+export const MOTION_LOD_MIN_CELLS = 8000;
+const SETTLE_MS = 250;  // the full mesh returns this long after the last camera move
+
 export function createViewer(container, data) {
   const width = container.clientWidth || 900;
   const height = 560;
@@ -91,11 +117,22 @@ export function createViewer(container, data) {
   scene.add(content);
   const v = data.voxels;
   const bounds = new THREE.Box3();
+  let fullMesh = null, coarseMesh = null;
+  const stats = { frames: 0, coarse_frames: 0, coarse_cells: 0 };
   if (v && v.shown > 0) {
     const centres = decodeFloat32(v.positions_b64);
     const classes = decodeUint8(v.classes_b64);
-    const mesh = exposedFaceMesh(centres, classes, v.shown, v.cell_size_m, v.classes.map((c) => new THREE.Color(c.colour)));
-    content.add(mesh);
+    const colours = v.classes.map((c) => new THREE.Color(c.colour));
+    fullMesh = exposedFaceMesh(centres, classes, v.shown, v.cell_size_m, colours);
+    content.add(fullMesh);
+    if (v.shown > MOTION_LOD_MIN_CELLS) {
+      const coarse = coarserCells(centres, classes, v.shown, v.cell_size_m);
+      coarseMesh = exposedFaceMesh(coarse.centres, coarse.classes, coarse.count, coarse.size, colours);
+      coarseMesh.visible = false;
+      content.add(coarseMesh);
+      stats.coarse_cells = coarse.count;
+      stats.coarse_cell_size_m = coarse.size;
+    }
     for (let i = 0; i < v.shown; ++i) bounds.expandByPoint(new THREE.Vector3(centres[3 * i], centres[3 * i + 1], centres[3 * i + 2]));
   }
   polyline(data.track, 0x40c0ff, content);
@@ -121,7 +158,6 @@ export function createViewer(container, data) {
 
   // Renders on demand (when the camera moves), not in a loop: an idle report costs nothing, which
   // matters with software WebGL. The browser test orbits the camera and reads the frame count.
-  const stats = { frames: 0 };
   let pending = false;
   function requestRender() {
     if (pending) return;
@@ -130,10 +166,32 @@ export function createViewer(container, data) {
       pending = false;
       renderer.render(scene, camera);
       stats.frames += 1;
+      if (coarseMesh && coarseMesh.visible) stats.coarse_frames += 1;
     });
   }
-  controls.addEventListener('change', requestRender);
+  // A camera move: the coarse mesh until the camera has been still for SETTLE_MS.
+  let motionLod = true, settle = null;
+  function showDetail(full) {
+    if (!coarseMesh) return;
+    fullMesh.visible = full;
+    coarseMesh.visible = !full;
+  }
+  function moved() {
+    if (coarseMesh && motionLod) {
+      showDetail(false);
+      clearTimeout(settle);
+      settle = setTimeout(() => { showDetail(true); requestRender(); }, SETTLE_MS);
+    }
+    requestRender();
+  }
+  controls.addEventListener('change', moved);
   requestRender();
+  // For measurements: false keeps the full mesh while moving.
+  function setMotionLod(on) {
+    motionLod = on;
+    if (!on) { clearTimeout(settle); showDetail(true); requestRender(); }
+  }
+  const detail = () => (coarseMesh && coarseMesh.visible ? 'coarse' : 'full');
 
   // Orbits the camera about the target by `radians` (used by the browser test; a user drags).
   function orbit(radians) {
@@ -141,7 +199,7 @@ export function createViewer(container, data) {
     offset.applyAxisAngle(up, radians);
     camera.position.copy(controls.target).add(offset);
     camera.lookAt(controls.target);
-    requestRender();
+    moved();
   }
-  return { renderer, camera, controls, stats, orbit };
+  return { renderer, camera, controls, stats, orbit, setMotionLod, detail };
 }

@@ -53,18 +53,33 @@ const shootCanvas = async (path) => page.screenshot({ path, clip: await canvas.b
 const before = await canvasColours();
 await shootCanvas(`${shotDir}/view3d_before.png`);
 
-// Orbit for fpsSeconds and count rendered frames.
-const fps = await page.evaluate(async (seconds) => {
+// Orbit for fpsSeconds and count rendered frames: first as a user sees it (a large map draws its
+// coarser mesh while the camera moves), then with the full mesh throughout.
+const orbitFps = (seconds, motionLod) => page.evaluate(async ([seconds, motionLod]) => {
   const v = window.sonarmapViewer;
+  v.setMotionLod(motionLod);
   const start = performance.now();
-  const f0 = v.stats.frames;
+  const f0 = v.stats.frames, c0 = v.stats.coarse_frames;
   while (performance.now() - start < seconds * 1000) {
     v.orbit(0.02);
     await new Promise((r) => requestAnimationFrame(r));
   }
-  return (v.stats.frames - f0) / ((performance.now() - start) / 1000);
-}, fpsSeconds);
+  const fps = (v.stats.frames - f0) / ((performance.now() - start) / 1000);
+  v.setMotionLod(true);
+  return { fps, coarse: v.stats.coarse_frames - c0, frames: v.stats.frames - f0 };
+}, [seconds, motionLod]);
+const moving = await orbitFps(fpsSeconds, true);
+const full = await orbitFps(fpsSeconds, false);
+const fps = moving.fps;
+// After the last move the view settles back to the full mesh.
+await page.waitForTimeout(600);
 await page.evaluate(() => new Promise((r) => requestAnimationFrame(() => requestAnimationFrame(r))));
+const lod = await page.evaluate(() => ({ detail: window.sonarmapViewer.detail(), coarse_cells: window.sonarmapViewer.stats.coarse_cells,
+                                        stated: document.querySelector('section[data-section="view3d"]').textContent.includes('While the camera moves') }));
+check(lod.stated === lod.coarse_cells > 0, `the page ${lod.stated ? 'states' : 'does not state'} a level of detail while moving, with ${lod.coarse_cells} coarse cells`);
+check(lod.detail === 'full', `the view did not return to the full mesh after the camera stopped (${lod.detail})`);
+check(full.coarse === 0, `with the motion level of detail off, ${full.coarse} frames were drawn coarse`);
+if (lod.coarse_cells > 0) check(moving.coarse > 0.5 * moving.frames, `orbiting drew only ${moving.coarse} of ${moving.frames} frames coarse`);
 const after = await canvasColours();
 await shootCanvas(`${shotDir}/view3d_after.png`);
 await page.screenshot({ path: `${shotDir}/report_page.png`, fullPage: true });
@@ -88,7 +103,8 @@ check(content.shown > 0, 'no voxels in the 3-D view');
 check(consoleErrors.length === 0, `console errors: ${consoleErrors.join(' | ')}`);
 check(requests.length === 0, `the page fetched from the network: ${requests.join(', ')}`);
 
-console.log(JSON.stringify({ fps: Number(fps.toFixed(1)), distinct_colours: before.distinct, images: content.images.length,
+console.log(JSON.stringify({ fps: Number(fps.toFixed(1)), fps_full_detail: Number(full.fps.toFixed(1)), coarse_cells_while_moving: lod.coarse_cells,
+                             distinct_colours: before.distinct, images: content.images.length,
                              plots: content.plots, cells_shown: content.shown, console_errors: consoleErrors.length }));
 await browser.close();
 if (failures.length) {

@@ -3,7 +3,7 @@
 // two classes. Checks face counts, shared corners, outward normals and winding, and colours.
 // Usage: node viewer_geometry.mjs   (exits 1 with the failed checks listed)
 import * as THREE from 'three';
-import { exposedFaceMesh } from '../src/viewer3d.js';
+import { coarserCells, exposedFaceMesh } from '../src/viewer3d.js';
 
 const failures = [];
 const check = (ok, what) => { if (!ok) failures.push(what); };
@@ -55,6 +55,31 @@ const rgb = two.attributes.color;
 let red = 0, blue = 0;
 for (let i = 0; i < rgb.count; ++i) (rgb.getX(i) > 0.5 ? red++ : blue++);
 check(red > 0 && blue > 0 && red + blue === rgb.count, `two-class slab: both colours present (red ${red}, blue ${blue})`);
+
+// coarserCells: the 8 children of one coarse cell (classes 3, 2, 1, 3, …) become one cell of twice
+// the edge with the most probable class (1); negative indices floor (-1 → -1, -2 → -1, -3 → -2);
+// cells of different coarse cells stay apart.
+{
+  const size = 0.5;
+  const cells = [];
+  for (let x = 0; x < 2; ++x) for (let y = 0; y < 2; ++y) for (let z = 0; z < 2; ++z) cells.push([x, y, z, [3, 2, 1, 3, 3, 2, 3, 3][cells.length]]);
+  cells.push([-1, 0, 0, 2], [-2, 1, 1, 0], [-3, 0, 0, 3], [5, 5, 5, 2]);
+  const centres = new Float32Array(cells.flatMap(([x, y, z]) => [(x + 0.5) * size, (y + 0.5) * size, (z + 0.5) * size]));
+  const classes = new Uint8Array(cells.map((c) => c[3]));
+  const c = coarserCells(centres, classes, cells.length, size);
+  const got = new Map();
+  for (let i = 0; i < c.count; ++i)
+    got.set([0, 1, 2].map((a) => Math.round(c.centres[3 * i + a] / c.size - 0.5)).join(','), c.classes[i]);
+  const want = new Map([['0,0,0', 1], ['-1,0,0', 0], ['-2,0,0', 3], ['2,2,2', 2]]);
+  check(c.size === 1.0, `coarser cells: edge 1.0 (got ${c.size})`);
+  check(c.count === want.size, `coarser cells: ${want.size} cells (got ${c.count})`);
+  for (const [k, cls] of want) check(got.get(k) === cls, `coarser cell ${k}: class ${cls} (got ${got.get(k)})`);
+  for (let i = 0; i < c.count; ++i)
+    for (let a = 0; a < 3; ++a) {
+      const f = c.centres[3 * i + a] / c.size - 0.5;
+      check(Math.abs(f - Math.round(f)) < 1e-6, `coarser cell ${i}: centre on the 2× grid`);
+    }
+}
 
 if (failures.length) {
   console.error('FAILED:\n  ' + failures.join('\n  '));
