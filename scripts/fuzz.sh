@@ -10,12 +10,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR="${BUILD_DIR:-build-fuzz}"
 FUZZ_TIME="${FUZZ_TIME:-20}"
-TARGETS="${FUZZ_TARGETS:-oculus aris didson png dataset config map_file learned_model}"
+source scripts/lib/fuzz_build.sh
+TARGETS="${FUZZ_TARGETS:-$FUZZ_ALL_TARGETS}"
 SAN="-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer"
 
-CXX=clang++ cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSONARMAP_BUILD_FUZZERS=ON \
-  -DSONARMAP_BUILD_TESTS=OFF -DSONARMAP_BUILD_BENCHMARKS=OFF -DCMAKE_CXX_FLAGS="$SAN" \
-  -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DCMAKE_SHARED_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
+configure_fuzz_build "$BUILD_DIR" RelWithDebInfo "$SAN" "-fsanitize=address,undefined"
 build_targets=()
 for t in $TARGETS; do build_targets+=("${t}_fuzz"); done
 cmake --build "$BUILD_DIR" --target "${build_targets[@]}" -j "${JOBS:-2}"

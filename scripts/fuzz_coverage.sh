@@ -11,9 +11,8 @@ cd "$(dirname "$0")/.."
 BUILD_DIR="${BUILD_DIR:-build-fuzz-cov}"
 FUZZ_WORK="${FUZZ_WORK:-build-fuzz/fuzz/work}"
 COV="-fprofile-instr-generate -fcoverage-mapping"
-CXX=clang++ cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DSONARMAP_BUILD_FUZZERS=ON \
-  -DSONARMAP_BUILD_TESTS=OFF -DSONARMAP_BUILD_BENCHMARKS=OFF -DCMAKE_CXX_FLAGS="$COV -fsanitize=fuzzer-no-link" \
-  -DCMAKE_EXE_LINKER_FLAGS="$COV" -DCMAKE_SHARED_LINKER_FLAGS="$COV" >/dev/null
+source scripts/lib/fuzz_build.sh
+configure_fuzz_build "$BUILD_DIR" Release "$COV -fsanitize=fuzzer-no-link" "$COV"
 cmake --build "$BUILD_DIR" --target fuzzers -j "${JOBS:-2}"
 
 # target -> the parser's own sources (what "coverage reached" is about; yaml-cpp, OpenVDB and libpng
@@ -32,7 +31,7 @@ export ASAN_OPTIONS="detect_leaks=0" LSAN_OPTIONS="suppressions=$PWD/fuzz/lsan.s
 out="$BUILD_DIR/coverage"
 mkdir -p "$out"
 printf '%-14s %8s  %s\n' target inputs "line coverage of the parser's sources (covered/lines)"
-for t in oculus aris didson png dataset config map_file learned_model; do
+for t in $FUZZ_ALL_TARGETS; do
   # The work folder first: libFuzzer would write new inputs into the first folder (with -runs=0 it
   # writes none), and the committed corpus must never change.
   dirs=()
