@@ -1,11 +1,15 @@
 // Return detection (image/detection.h) against closed forms: the false-alarm rate on Rayleigh noise
 // (P(X > x) = exp(−x²/2σ²)), independence from the intensity scale (8- vs 16-bit, gain), targets on
 // noise, a seabed that fills whole range bands (the lower envelope), the envelope against its
-// brute-force definition, and the mask's upsampling.
+// brute-force definition, the band statistics against a plain nth_element implementation, and the
+// mask's upsampling.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
+#include <vector>
 
 #include "sonarmap/image/detection.h"
 #include "sonarmap/image/preprocess.h"
@@ -148,6 +152,59 @@ TEST(Detection, EnvelopeIsTheBruteForceMinimum) {
       EXPECT_NEAR(p.row_threshold[static_cast<size_t>(11 * b + 9)], lo + 4.0 / 11.0 * (hi - lo), 1e-9 * (lo + hi));
     }
   }
+}
+
+// The plain band statistics (before the radix selection): NumPy's linear-interpolated percentile by
+// std::nth_element on a copy of the band.
+double plainPercentile(std::vector<float> v, double p) {
+  const double pos = p / 100.0 * static_cast<double>(v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(pos));
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(lo), v.end());
+  const double a = v[lo];
+  if (lo + 1 >= v.size()) return a;
+  const double b = *std::min_element(v.begin() + static_cast<std::ptrdiff_t>(lo) + 1, v.end());
+  return a + (pos - static_cast<double>(lo)) * (b - a);
+}
+
+// Every band's location, scale and threshold equal the plain implementation's exactly, on continuous
+// and quantized intensities, zero-inflated and constant bands, negative values and −0, bands of one
+// pixel, a band taller than the image and a ragged last band.
+TEST(Detection, BandStatisticsEqualThePlainNthElementPercentiles) {
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const int shapes[][3] = {{720, 512, 16}, {360, 256, 16}, {37, 19, 5}, {1, 1, 1}, {2, 3, 1}, {9, 7, 100}, {50, 64, 3}};
+  int trial = 0;
+  for (const auto& shape : shapes)
+    for (int kind = 0; kind < 6; ++kind, ++trial) {
+      const int rows = shape[0], cols = shape[1];
+      PolarImage im(rows, cols);
+      for (float& v : im.data()) {
+        const double rayleigh = 7.7 * std::sqrt(-2.0 * std::log(1.0 - u(rng)));
+        switch (kind) {
+          case 0: v = static_cast<float>(rayleigh); break;                                    // continuous
+          case 1: v = static_cast<float>(std::min(255.0, std::round(rayleigh)) * 0.25); break;  // pooled 8-bit
+          case 2: v = u(rng) < 0.63 ? 0.0f : static_cast<float>(257.0 * std::round(rayleigh)); break;  // zero-inflated 16-bit
+          case 3: v = 42.0f; break;                                                           // constant
+          case 4: v = static_cast<float>(rayleigh - 10.0) * (u(rng) < 0.2 ? 0.0f : 1.0f); break;  // negatives, ±0
+          default: v = u(rng) < 0.5 ? -0.0f : (u(rng) < 0.5 ? 0.0f : static_cast<float>(1e-40 * u(rng)));  // ±0, denormals
+        }
+      }
+      if (kind != 3) im.at(rows - 1, cols - 1) = 1e30f;  // a bright return
+      DetectionConfig c = adaptive();
+      c.band_rows = shape[2];
+      const NoiseProfile p = estimateNoiseProfile(im, c);
+      const int bands = (rows + c.band_rows - 1) / c.band_rows;
+      ASSERT_EQ(p.band_location.size(), static_cast<size_t>(bands));
+      for (int b = 0; b < bands; ++b) {
+        const int r0 = b * c.band_rows, r1 = std::min(rows, r0 + c.band_rows);
+        const std::vector<float> band(im.rowData(r0), im.rowData(r0) + static_cast<size_t>(r1 - r0) * static_cast<size_t>(cols));
+        const double m = plainPercentile(band, 50.0);
+        const double s = (plainPercentile(band, 90.0) - m) / 1.2815515655446004;
+        ASSERT_EQ(p.band_location[static_cast<size_t>(b)], m) << "trial " << trial << " band " << b;
+        ASSERT_EQ(p.band_scale[static_cast<size_t>(b)], s) << "trial " << trial << " band " << b;
+        ASSERT_EQ(p.band_threshold[static_cast<size_t>(b)], m + c.threshold_sigmas * s) << "trial " << trial << " band " << b;
+      }
+    }
 }
 
 TEST(Detection, ZerosAreNeverReturnsAndConfigIsChecked) {

@@ -126,6 +126,58 @@ TEST(TensorStencils, SameTensorAsThePlainSeparableEvaluation) {
   }
 }
 
+// The maximum combination stamps a run of consecutive returns of a beam once (TensorOptions::merge_runs):
+// bit for bit the tensor of one stencil per return, and within float rounding of the plain separable
+// evaluation. Images with runs of every length (1 to longer than a band of 8 rows and than the stencil),
+// runs touching the first and the last row, neighbouring beams with overlapping runs, and isolated returns.
+TEST(TensorStencils, RunsOfReturnsStampTheSameTensorAsOneStencilPerReturn) {
+  std::mt19937 rng(44);
+  for (int trial = 0; trial < 16; ++trial) {
+    const SonarDescription sonar = randomSonar(rng, trial % 8);
+    const int rows = sonar.range_bins, cols = sonar.beams;
+    PolarImage image(rows, cols);
+    std::uniform_int_distribution<int> length(1, trial % 2 ? 6 : 40), gap(0, 12);
+    std::bernoulli_distribution lone(0.01);
+    int long_runs = 0, edge_runs = 0;
+    for (int b = 0; b < cols; ++b) {
+      if (b % 7 == 3) continue;  // silent beams
+      for (int r = b % 3 == 0 ? 0 : gap(rng); r < rows;) {
+        const int n = length(rng);
+        for (int k = r; k < std::min(rows, r + n); ++k) image.at(k, b) = 60.0f;
+        long_runs += n > 16;
+        edge_runs += r == 0 || r + n >= rows;
+        r += n + 1 + gap(rng);
+      }
+    }
+    for (float& v : image.data())
+      if (lone(rng)) v = 80.0f;
+    SensorModelConfig config;
+    config.combination = TensorCombination::kMax;
+    config.elevation_levels = 3 + 2 * (trial % 5);
+    config.first_return_free_log_odds = trial % 3 == 0 ? 0.0 : 4.0;
+    if (trial % 4 == 1) config.sigma_range = 2.3 * sonar.binSize();  // σ not a whole number of bins
+    if (trial % 4 == 2) config.sigma_azimuth = 0.6 * sonar.meanBeamSpacing();
+    if (trial % 4 == 3) config.sigma_range = 0.4 * sonar.binSize();  // a stencil of few rows
+    const ReturnStencils stencils(sonar, config);
+    ASSERT_TRUE(stencils.centrePeaked()) << "trial " << trial << ": the runs would not be used";
+    TensorOptions runs, each;
+    runs.stencils = each.stencils = &stencils;
+    each.merge_runs = false;
+    const auto t_runs = buildProbabilityTensor(sonar, image, config, runs);
+    const auto t_each = buildProbabilityTensor(sonar, image, config, each);
+    const auto t_plain = buildProbabilityTensor(sonar, image, config);
+    ASSERT_EQ(t_runs.data().size(), t_each.data().size());
+    for (size_t i = 0; i < t_runs.data().size(); ++i) {
+      ASSERT_EQ(t_runs.data()[i], t_each.data()[i]) << "trial " << trial << " cell " << i;
+      ASSERT_NEAR(t_runs.data()[i], t_plain.data()[i], 1e-5) << "trial " << trial << " cell " << i;
+    }
+    if (trial % 2 == 0) {
+      EXPECT_GT(long_runs, 0) << "trial " << trial;
+    }
+    EXPECT_GT(edge_runs, 0) << "trial " << trial;
+  }
+}
+
 TEST(TensorStencils, IndependentOfTheThreadCount) {
   std::mt19937 rng(3);
   const SonarDescription sonar = randomSonar(rng, 1);

@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <iterator>
 #include <stdexcept>
+#include <vector>
 
 namespace sonarmap {
 
@@ -33,17 +37,92 @@ void DetectionConfig::validate() const {
 
 namespace {
 
-// Linear-interpolated percentile (NumPy's default) of v; reorders v.
-double percentile(std::vector<float>& v, double p) {
-  if (v.empty()) return 0.0;
-  const double pos = p / 100.0 * static_cast<double>(v.size() - 1);
-  const size_t lo = static_cast<size_t>(std::floor(pos));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(lo), v.end());
-  const double a = v[lo];
-  if (lo + 1 >= v.size()) return a;
-  const double b = *std::min_element(v.begin() + static_cast<std::ptrdiff_t>(lo) + 1, v.end());
-  return a + (pos - static_cast<double>(lo)) * (b - a);
-}
+// Order statistics of one band by radix selection on the floats' bit patterns instead of
+// std::nth_element on a copy (2-5 ms per frame on 720 × 512 images). The key of a float orders as the
+// float does (sign flipped for positives, all bits for negatives; −0 is first made +0, so equal
+// floats have equal keys): the k-th smallest key is the k-th smallest float — the same value that
+// nth_element finds, so the percentiles, the thresholds and the detections are the same (a zero may
+// come out as +0 where nth_element left −0; no comparison or sum tells them apart). NaN, which
+// nth_element cannot order, sorts above +∞ here. Three digits (11, 11, 10 bits): one pass builds the
+// keys and the top digit's histogram, one pass gathers each wanted top bucket's keys, the lower
+// digits are selected within those buckets.
+class BandOrderStatistics {
+ public:
+  // Loads the n values (n ≥ 1).
+  void load(const float* v, size_t n) {
+    keys_.resize(n);
+    gathered_count_ = 0;
+    std::fill(std::begin(top_), std::end(top_), 0u);
+    for (size_t i = 0; i < n; ++i) {
+      std::uint32_t u;
+      const float x = v[i] + 0.0f;  // −0 + +0 = +0
+      std::memcpy(&u, &x, sizeof u);
+      u = (u & 0x80000000u) ? ~u : (u | 0x80000000u);
+      keys_[i] = u;
+      ++top_[u >> 21];
+    }
+  }
+
+  // The rank-th smallest value (0-based, rank < n) into out[0] and, with `next`, the (rank + 1)-th
+  // (rank + 1 < n) into out[1].
+  void select(size_t rank, bool next, float* out) {
+    const size_t wanted = rank;
+    const std::uint32_t top = bucketOf(top_, 2048, rank);
+    const std::vector<std::uint32_t>& bucket = gathered(top);
+    // Middle digit (bits 10 … 20), then the low one (bits 0 … 9), within the gathered bucket.
+    std::uint32_t mid_hist[2048] = {};
+    for (const std::uint32_t k : bucket) ++mid_hist[(k >> 10) & 0x7ffu];
+    const std::uint32_t mid = bucketOf(mid_hist, 2048, rank);
+    std::uint32_t low_hist[1024] = {};
+    const std::uint32_t prefix = (top << 11) | mid;
+    for (const std::uint32_t k : bucket) low_hist[k & 0x3ffu] += (k >> 10) == prefix;
+    const std::uint32_t low = bucketOf(low_hist, 1024, rank);
+    std::uint32_t u = (prefix << 10) | low;
+    u = (u & 0x80000000u) ? (u & 0x7fffffffu) : ~u;
+    std::memcpy(&out[0], &u, sizeof u);
+    if (!next) return;
+    if (rank + 1 < low_hist[low]) {
+      out[1] = out[0];  // the next one has the same key
+      return;
+    }
+    select(wanted + 1, false, out + 1);
+  }
+
+ private:
+  // The bucket holding the rank-th smallest (rank < total count); rank becomes the rank within it.
+  static std::uint32_t bucketOf(const std::uint32_t* hist, std::uint32_t buckets, size_t& rank) {
+    for (std::uint32_t b = 0; b < buckets; ++b) {
+      if (rank < hist[b]) return b;
+      rank -= hist[b];
+    }
+    return buckets - 1;  // unreachable for rank < total
+  }
+  // The keys whose top digit is `top` (gathered once per band and bucket).
+  std::vector<std::uint32_t>& gathered(std::uint32_t top) {
+    for (size_t g = 0; g < gathered_count_; ++g)
+      if (gathered_top_[g] == top) return gathered_[g];
+    const size_t g = gathered_count_ < kGathered ? gathered_count_++ : kGathered - 1;
+    gathered_top_[g] = top;
+    std::vector<std::uint32_t>& out = gathered_[g];
+    const size_t count = top_[top];
+    out.resize(count + 1);
+    size_t n = 0;
+    for (const std::uint32_t k : keys_) {  // branch-free: every key is written, the next one overwrites a miss
+      out[n] = k;
+      n += (k >> 21) == top;  // n ≤ count: exactly count keys match
+    }
+    out.resize(count);
+    return out;
+  }
+
+ private:
+  static constexpr size_t kGathered = 4;
+  std::vector<std::uint32_t> keys_;
+  std::uint32_t top_[2048];
+  std::vector<std::uint32_t> gathered_[kGathered];
+  std::uint32_t gathered_top_[kGathered] = {};
+  size_t gathered_count_ = 0;
+};
 
 constexpr double kZ90 = 1.2815515655446004;  // 90th percentile of the standard normal
 
@@ -55,12 +134,24 @@ NoiseProfile estimateNoiseProfile(const PolarImage& image, const DetectionConfig
   const int rows = image.rows(), cols = image.cols();
   if (rows == 0 || cols == 0) return out;
   const int bands = (rows + config.band_rows - 1) / config.band_rows;
-  std::vector<float> values;
+  BandOrderStatistics order;
   for (int b = 0; b < bands; ++b) {
     const int r0 = b * config.band_rows, r1 = std::min(rows, r0 + config.band_rows);
-    values.assign(image.rowData(r0), image.rowData(r0) + static_cast<size_t>(r1 - r0) * static_cast<size_t>(cols));
-    const double m = percentile(values, 50.0);
-    const double s = (percentile(values, 90.0) - m) / kZ90;
+    const size_t n = static_cast<size_t>(r1 - r0) * static_cast<size_t>(cols);
+    order.load(image.rowData(r0), n);
+    // Linear-interpolated percentiles (NumPy's default) from the order statistics at floor(pos) and
+    // the next one.
+    auto percentile = [&](double p) {
+      const double pos = p / 100.0 * static_cast<double>(n - 1);
+      const size_t lo = static_cast<size_t>(std::floor(pos));
+      float v[2];
+      order.select(lo, lo + 1 < n, v);
+      const double a = v[0];
+      if (lo + 1 >= n) return a;
+      return a + (pos - static_cast<double>(lo)) * (static_cast<double>(v[1]) - a);
+    };
+    const double m = percentile(50.0);
+    const double s = (percentile(90.0) - m) / kZ90;
     out.band_location.push_back(m);
     out.band_scale.push_back(s);
     out.band_threshold.push_back(m + config.threshold_sigmas * s);

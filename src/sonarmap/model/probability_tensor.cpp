@@ -261,11 +261,11 @@ typedef float Float8 __attribute__((vector_size(32)));
 
 template <bool kMax>
 inline void combineStencil(float* __restrict dst, size_t level_stride, size_t row_stride, const float* __restrict src,
-                           size_t src_level_stride, int levels, int rows, int width, int n) {
+                           size_t src_level_stride, size_t src_row_stride, int levels, int rows, int n) {
   for (int l = 0; l < levels; ++l) {
     float* d = dst + static_cast<size_t>(l) * level_stride;
     const float* s = src + static_cast<size_t>(l) * src_level_stride;
-    for (int r = 0; r < rows; ++r, d += row_stride, s += width) {
+    for (int r = 0; r < rows; ++r, d += row_stride, s += src_row_stride) {
       if (n == 16 || n == 8) {
         for (int j = 0; j < n; j += 8) {
           Float8 a, b;
@@ -286,15 +286,16 @@ inline void combineStencil(float* __restrict dst, size_t level_stride, size_t ro
 }
 
 SONARMAP_SIMD_CLONES void addStencil(float* __restrict dst, size_t level_stride, size_t row_stride,
-                                     const float* __restrict src, size_t src_level_stride, int levels, int rows,
-                                     int width, int n) {
-  combineStencil<false>(dst, level_stride, row_stride, src, src_level_stride, levels, rows, width, n);
+                                     const float* __restrict src, size_t src_level_stride, size_t src_row_stride,
+                                     int levels, int rows, int n) {
+  combineStencil<false>(dst, level_stride, row_stride, src, src_level_stride, src_row_stride, levels, rows, n);
 }
 
+// src_row_stride 0 combines one stencil row into `rows` consecutive tensor rows (a run's inside).
 SONARMAP_SIMD_CLONES void maxStencil(float* __restrict dst, size_t level_stride, size_t row_stride,
-                                     const float* __restrict src, size_t src_level_stride, int levels, int rows,
-                                     int width, int n) {
-  combineStencil<true>(dst, level_stride, row_stride, src, src_level_stride, levels, rows, width, n);
+                                     const float* __restrict src, size_t src_level_stride, size_t src_row_stride,
+                                     int levels, int rows, int n) {
+  combineStencil<true>(dst, level_stride, row_stride, src, src_level_stride, src_row_stride, levels, rows, n);
 }
 
 // SensorModelConfig::silent_beams as the limit firstReturnFree takes.
@@ -344,14 +345,15 @@ void fillStructure(const PolarImage& image, const ReturnStencils& stencils, cons
 // The tensor's storage may hold stale values (TensorOptions::storage): each band zeroes its rows of the
 // distinct levels before accumulating, in cache, and the mirrored levels are overwritten by the copy.
 void buildWithStencils(const SonarDescription& sonar, const PolarImage& image, const SensorModelConfig& config,
-                       const ModelSigmas& sigma, const ReturnStencils& stencils, ProbabilityTensor& tensor,
-                       QcdfCounter& cdf, TensorStructure* structure) {
+                       const ModelSigmas& sigma, const ReturnStencils& stencils, bool merge_runs_option,
+                       ProbabilityTensor& tensor, QcdfCounter& cdf, TensorStructure* structure) {
   const int rows = image.rows(), cols = image.cols(), levels = tensor.levels();
   const int distinct = stencils.distinctLevels();
   const int radius = stencils.rowRadius(), stencil_rows = 2 * radius + 1;
   const bool free_space = config.first_return_free_log_odds > 0.0;
   // The tensor starts at 0; see ReturnStencils on why the maximum may start there too.
   const bool use_max = config.combination == TensorCombination::kMax;
+  const bool merge_runs = use_max && merge_runs_option && stencils.centrePeaked();
   const std::vector<int> first = free_space ? firstReturnRows(image) : std::vector<int>{};
   const double silent_limit = free_space ? silentLimit(sonar, image, config) : 0.0;
   std::vector<FreeSpaceExtent> extent(static_cast<size_t>(cols));
@@ -373,18 +375,46 @@ void buildWithStencils(const SonarDescription& sonar, const PolarImage& image, c
         std::fill_n(tensor.data().begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(l) * level_stride +
                                                                          static_cast<size_t>(a) * static_cast<size_t>(cols)),
                     static_cast<size_t>(b - a) * static_cast<size_t>(cols), 0.0f);
-      for (int rb = std::max(0, a - radius); rb < std::min(rows, b + radius); ++rb) {
+      // The returns within reach of the band: rows lo … hi.
+      const int lo = std::max(0, a - radius), hi = std::min(rows, b + radius) - 1;
+      for (int rb = lo; rb <= hi; ++rb) {
         const float* pixels = image.rowData(rb);
-        const int d0 = std::max(-radius, a - rb), d1 = std::min(radius, b - 1 - rb);
+        const float* above = rb > lo ? image.rowData(rb - 1) : nullptr;
         for (int cb = 0; cb < cols; ++cb) {
           if (pixels[cb] == 0.0f) continue;
           const ReturnStencils::Column c = stencils.column(cb);
           // Whole padded rows (their zero tail adds nothing) unless they would run past the last beam.
           const int n = c.first + c.width <= cols ? c.width : c.count;
-          (use_max ? maxStencil : addStencil)(&tensor.at(0, rb + d0, c.first), level_stride, static_cast<size_t>(cols),
-                                              c.values + static_cast<size_t>(d0 + radius) * static_cast<size_t>(c.width),
-                                              static_cast<size_t>(stencil_rows) * static_cast<size_t>(c.width), distinct,
-                                              d1 - d0 + 1, c.width, n);
+          const size_t src_level_stride = static_cast<size_t>(stencil_rows) * static_cast<size_t>(c.width);
+          // Stencil rows d0 … d1 (of d = tensor row − origin) into the band's rows, from src_row_stride
+          // apart (0: row d0 repeated).
+          auto stamp = [&](int origin, int d0, int d1, size_t src_row_stride) {
+            d0 = std::max(d0, a - origin);
+            d1 = std::min(d1, b - 1 - origin);
+            if (d1 < d0) return;
+            (use_max ? maxStencil : addStencil)(&tensor.at(0, origin + d0, c.first), level_stride,
+                                                static_cast<size_t>(cols),
+                                                c.values + static_cast<size_t>(d0 + radius) * static_cast<size_t>(c.width),
+                                                src_level_stride, src_row_stride, distinct, d1 - d0 + 1, n);
+          };
+          if (!merge_runs) {
+            stamp(rb, -radius, radius, static_cast<size_t>(c.width));
+            continue;
+          }
+          // One stamp per run of consecutive returns of this beam (ReturnStencils::centrePeaked): the
+          // run rb … re, cut to the rows within reach (a run's part beyond them changes nothing in
+          // the band), taken where it starts.
+          if (above && above[cb] != 0.0f) continue;
+          int re = rb;
+          while (re < hi && image.rowData(re + 1)[cb] != 0.0f) ++re;
+          stamp(rb, -radius, -1, static_cast<size_t>(c.width));  // before the run: the first return's rows
+          // Inside the run: the stencil's centre row (d = 0 of a return at the tensor row itself).
+          const int i0 = std::max(rb, a), i1 = std::min(re, b - 1);
+          if (i0 <= i1)
+            maxStencil(&tensor.at(0, i0, c.first), level_stride, static_cast<size_t>(cols),
+                       c.values + static_cast<size_t>(radius) * static_cast<size_t>(c.width), src_level_stride, 0,
+                       distinct, i1 - i0 + 1, n);
+          stamp(re, 1, radius, static_cast<size_t>(c.width));  // after the run: the last return's rows
         }
       }
       if (free_space)
@@ -453,7 +483,7 @@ ProbabilityTensor buildProbabilityTensor(const SonarDescription& sonar, const Po
     ProbabilityTensor tensor = ProbabilityTensor::overStorage(
         levels, sonar.range_bins, sonar.beams, tensorLevelElevations(sonar, levels),
         options.storage ? std::move(*options.storage) : std::vector<float>{});
-    buildWithStencils(sonar, image, config, sigma, *options.stencils, tensor, cdf, options.structure);
+    buildWithStencils(sonar, image, config, sigma, *options.stencils, options.merge_runs, tensor, cdf, options.structure);
     if (stats) {
       stats->qcdf_evaluations += cdf.evaluations;
       stats->returns += image.countNonZero();

@@ -94,6 +94,12 @@ struct TensorOptions {
   // logarithm, in parallel over bands of range bins (TBB). The result equals the separable scheme's
   // up to float rounding and does not depend on the number of threads. Ignored when it does not apply.
   const ReturnStencils* stencils = nullptr;
+  // The stencil path with the maximum combination: a run of consecutive returns of a beam is combined
+  // as one stamp (the first return's rows before it, the centre row inside it, the last return's rows
+  // after it) instead of one stencil per return. Exactly the same tensor when the stencils peak at
+  // their centre row (ReturnStencils::centrePeaked, else ignored); false stamps every return (the
+  // reference the tests compare the runs with).
+  bool merge_runs = true;
   // Filled by the stencil path (left `known = false` by the others).
   TensorStructure* structure = nullptr;
   // A buffer the stencil path takes for the tensor's cells instead of allocating a zeroed one (its

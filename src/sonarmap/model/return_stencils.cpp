@@ -61,6 +61,16 @@ ReturnStencils::ReturnStencils(const SonarDescription& sonar, const SensorModelC
         }
   }
   qcdf_ = cdf.evaluations;
+  centre_peaked_ = true;
+  for (const Window& w : windows_)
+    for (int l = 0; l < distinctLevels(); ++l) {
+      const float* level = values_.data() + w.offset + static_cast<size_t>(l) * rows * w.width;
+      for (int j = 0; j < w.count; ++j)
+        for (int r = 0; r + 1 < rows; ++r) {
+          const float a = level[static_cast<size_t>(r) * w.width + j], b = level[static_cast<size_t>(r + 1) * w.width + j];
+          if (r < radius_ ? !(a <= b) : !(a >= b)) centre_peaked_ = false;
+        }
+    }
 }
 
 bool ReturnStencils::matches(const SonarDescription& sonar, const SensorModelConfig& config) const {

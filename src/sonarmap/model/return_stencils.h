@@ -47,6 +47,13 @@ class ReturnStencils {
     return {w.first, w.count, w.width, values_.data() + w.offset};
   }
   std::uint64_t qcdfEvaluations() const { return qcdf_; }
+  // Whether every stencil column (a beam j of a level) is non-decreasing in its rows −W … 0 and
+  // non-increasing in 0 … W, as stored (checked on the floats, not assumed from the model). Then
+  // the maximum of one column over a run of consecutive returns rb0 … rb1 of a beam is, at row i,
+  // exactly the stencil's row i − rb0 before the run, row 0 inside it and row i − rb1 after it: the
+  // nearest return of the run wins on each side. The maximum combination uses this to stamp a run
+  // once instead of once per return (probability_tensor.cpp, buildWithStencils).
+  bool centrePeaked() const { return centre_peaked_; }
 
  private:
   struct Window {
@@ -59,6 +66,7 @@ class ReturnStencils {
   std::vector<Window> windows_;
   std::vector<float> values_;
   std::uint64_t qcdf_ = 0;
+  bool centre_peaked_ = false;
 };
 
 }  // namespace sonarmap::model
