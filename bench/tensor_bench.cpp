@@ -1,10 +1,18 @@
-// Probability-tensor construction: the three schemes on one synthetic image (A §6.2).
+// Probability-tensor construction: the three schemes on one synthetic image (A §6.2); the stencil path
+// on the bench suite's oculus_hf frame after the default preprocessing at k = 1 and 2, one thread, with
+// a run of returns stamped once (runs:1, the default) or one stencil per return (runs:0):
+//   taskset -c 0 ./build/bin/sonarmap_bench --benchmark_filter=TensorStencils --benchmark_repetitions=7
+//                --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
 
 #include <numbers>
 #include <random>
 
+#include "sonarmap/image/preprocess.h"
 #include "sonarmap/model/probability_tensor.h"
+#include "sonarmap/model/return_stencils.h"
+#include "sonarmap/perf/bench_cases.h"
 
 namespace {
 
@@ -36,5 +44,29 @@ void BM_Tensor(benchmark::State& state) {
                                                            : "serialized-per-pixel");
 }
 BENCHMARK(BM_Tensor)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+void BM_TensorStencils(benchmark::State& state) {
+  const int k = static_cast<int>(state.range(0));
+  static const perf::BenchFrame frame = perf::renderBenchFrame(perf::findBenchCase("oculus_hf"));
+  PreprocessConfig pre;
+  pre.downsample = k;
+  const PolarImage image = preprocessImage(frame.images.front(), pre);
+  const SonarDescription sonar = frame.bench.sonars.front().downsampled(k);
+  const model::SensorModelConfig config;
+  const model::ReturnStencils stencils(sonar, config);
+  model::TensorOptions options;
+  options.stencils = &stencils;
+  options.merge_runs = state.range(1) != 0;
+  std::vector<float> storage;
+  options.storage = &storage;
+  const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  for (auto _ : state) {
+    model::ProbabilityTensor t = model::buildProbabilityTensor(sonar, image, config, options);
+    benchmark::DoNotOptimize(t.data().data());
+    storage = std::move(t.data());
+  }
+  state.counters["returns"] = static_cast<double>(image.countNonZero());
+}
+BENCHMARK(BM_TensorStencils)->ArgNames({"k", "runs"})->ArgsProduct({{1, 2}, {0, 1}})->Unit(benchmark::kMillisecond);
 
 }  // namespace
