@@ -21,6 +21,7 @@
 #include <string_view>
 
 #include "fuzz_common.h"
+#include "openvdb_blosc_guard.h"
 #include "sonarmap/io/map_file.h"
 #include "sonarmap/io/map_file_stream.h"
 

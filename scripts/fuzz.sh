@@ -4,7 +4,8 @@
 # fuzz/corpus/<target>/ (new inputs go to $BUILD_DIR/fuzz/work/<target>/, never into the repository).
 # Prints one line per target: seconds, executions, coverage (libFuzzer's cov = edges, ft = features)
 # and the result. Environment: FUZZ_TIME (seconds per target, 20), FUZZ_TARGETS (all), BUILD_DIR
-# (build-fuzz), JOBS (2). A crash is saved in $BUILD_DIR/fuzz/artifacts/ and fails the script.
+# (build-fuzz), JOBS (2), FUZZ_SEED (libFuzzer's -seed; unset = a new random seed per run: with a
+# seed, the same inputs are tried in the same order, so a finding can be reproduced). A crash is saved in $BUILD_DIR/fuzz/artifacts/ and fails the script.
 # Reports in code that is not sonarmap's are suppressed only as fuzz/ubsan.supp and fuzz/lsan.supp list (with why).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -31,10 +32,12 @@ for t in $TARGETS; do
   work="$BUILD_DIR/fuzz/work/$t"
   log="$BUILD_DIR/fuzz/$t.log"
   mkdir -p "$work" "$BUILD_DIR/fuzz/artifacts"
-  echo "== ${t}_fuzz for ${FUZZ_TIME}s ($(ls "$seeds" | wc -l) seeds)"
+  echo "== ${t}_fuzz for ${FUZZ_TIME}s ($(ls "$seeds" | wc -l) seeds${FUZZ_SEED:+, -seed=$FUZZ_SEED})"
   rc=0
   t0=$SECONDS
-  "$BUILD_DIR/fuzz/${t}_fuzz" -max_total_time="$FUZZ_TIME" -rss_limit_mb=2048 -timeout=20 -print_final_stats=1 \
+  seed_arg=()
+  [ -n "${FUZZ_SEED:-}" ] && seed_arg=(-seed="$FUZZ_SEED")
+  "$BUILD_DIR/fuzz/${t}_fuzz" "${seed_arg[@]}" -max_total_time="$FUZZ_TIME" -rss_limit_mb=2048 -timeout=20 -print_final_stats=1 \
     -artifact_prefix="$BUILD_DIR/fuzz/artifacts/${t}-" "$work" "$seeds" >"$log" 2>&1 || rc=$?
   runs="$(grep -oE 'stat::number_of_executed_units: *[0-9]+' "$log" | grep -oE '[0-9]+$' || echo '?')"
   cov="$(grep -oE 'cov: [0-9]+ ft: [0-9]+' "$log" | tail -1 || true)"
