@@ -5,7 +5,7 @@
 //       every frame; one iteration = the whole mission. Counters: median and worst frame (ms, wall
 //       clock and CPU time of this thread), changed voxels per second (class changes + newly
 //       allocated voxels / ESDF wall time, and / its CPU time), raised and lowered voxels per frame,
-//       the ESDF's bytes per voxel.
+//       the ESDF's bytes per voxel at the end (EsdfMap::memoryBytes / voxels).
 //   BM_EsdfBatch/<scenario>   EsdfMap::rebuild of the whole 0.1 m map (lakebed: 3 iterations,
 //       bridge: 1); voxels per second of wall clock and of this thread's CPU time (median).
 //   BM_PlanBridge             the bridge passage of docs/esdf_planning.md on that ESDF.
@@ -114,7 +114,7 @@ void BM_EsdfIncremental(benchmark::State& state, const std::string& scenario) {
     for (double s : frame_cpu_s) cpu_total += s;
     state.counters["worst_frame_cpu_ms"] = 1e3 * *std::max_element(frame_cpu_s.begin(), frame_cpu_s.end());
     state.counters["changed_Mvoxels_per_cpu_s"] = static_cast<double>(changed) / cpu_total / 1e6;
-    state.counters["bytes_per_voxel"] = static_cast<double>(sizeof(esdf::EsdfVoxel));
+    state.counters["bytes_per_voxel"] = static_cast<double>(field->memoryBytes()) / static_cast<double>(field->layer().voxelCount());
   }
 }
 BENCHMARK_CAPTURE(BM_EsdfIncremental, lakebed, std::string("lakebed"))

@@ -376,6 +376,55 @@ TEST_P(RandomMaps, BlockOrderEqualsTheReferenceOrder) {
   compareWithBruteForce(ref_batch, m, track, "reference order, batch");
 }
 
+// The waves' 8-bit marks (three epochs per wave) wrap every 85 waves and are not reset then (until
+// round 5 the whole map's marks were: work proportional to the map). That is right only while a voxel
+// with a parent never keeps a cleared or queued epoch after its wave (EsdfMap::beginWave): checked on
+// every voxel after every update. On a 5 × 5 map, 200 updates (two wraps) change voxels of block B
+// (the corner (4, 4)) every time and, twice, of block A ((1, 1), away from it); the second visit to A
+// comes exactly one cycle after the first, so the voxels there still hold the marks of the same
+// epochs. A: a free block with an occupied plane W0 (local x = 0); the first visit adds a plane W1
+// (x = 3) and removes it (the voxels beside it are raised, queued, expanded), the second removes W0
+// (the same voxels must be raised again). Starting the epochs after the wrap one step later (so that
+// an old expanded epoch equals a new queued one) fails the brute-force check on 290–915 voxels per
+// setting, besides the mark check (tried).
+TEST_P(RandomMaps, WaveMarksNeedNoResetWhenTheEpochsWrap) {
+  std::mt19937 rng(57);
+  map::OccupancyMap m(smallMap());
+  const Index3 a(1, 1, 0), b(4, 4, 0);
+  for (int y = 0; y < 5; ++y)
+    for (int x = 0; x < 5; ++x) randomBlock(m, Index3(x, y, 0), rng, 0.03, 0.1);
+  const Index3 ao = m.layer().blockOrigin(a);
+  auto plane = [&](int lx, Cls c) {
+    for (int z = 0; z < 8; ++z)
+      for (int y = 0; y < 8; ++y) setVoxel(m, ao + Index3(lx, y, z), c);
+  };
+  for (int x = 0; x < 8; ++x) plane(x, x == 0 ? Cls::kOccupied : Cls::kFree);
+  EsdfConfig cfg;
+  cfg.max_distance = 1.0;  // 4 voxels: the waves stay within A's and B's neighbour blocks
+  configure(cfg);
+  EsdfMap e(m, cfg);
+  e.rebuild();                         // wave 1: frame f is wave f + 2
+  constexpr int kCycle = 85;           // waves per epoch cycle
+  constexpr int kFirstVisit = 73;      // frames 73 (adds W1) and 74 (removes it): waves 75 and 76
+  constexpr int kSecondVisit = kFirstVisit + 1 + kCycle;  // removes W0 with the epochs of wave 76
+  for (int frame = 0; frame < 200; ++frame) {
+    std::vector<Index3> touched = {b};
+    for (int k = 0; k < 3; ++k)
+      setVoxel(m, m.layer().blockOrigin(b) + Index3(static_cast<std::int64_t>(rng() % 8), static_cast<std::int64_t>(rng() % 8),
+                                                    static_cast<std::int64_t>(rng() % 8)),
+               randomClass(rng, 0.4, 0.2));
+    if (frame == kFirstVisit) plane(3, Cls::kOccupied);
+    if (frame == kFirstVisit + 1) plane(3, Cls::kFree);
+    if (frame == kSecondVisit) plane(0, Cls::kFree);
+    if (frame == kFirstVisit || frame == kFirstVisit + 1 || frame == kSecondVisit) touched.push_back(a);
+    e.update(touched);
+    size_t bad_marks = 0;
+    e.layer().forEachVoxel([&](const Index3&, const esdf::EsdfVoxel& v) { bad_marks += v.hasParent() && v.mark % 3 != 0; });
+    EXPECT_EQ(bad_marks, 0u) << "frame " << frame << ": voxels with a parent and a cleared or queued mark after the wave";
+    if (frame % 10 == 0 || frame == kFirstVisit + 1 || frame == kSecondVisit) compareWithBruteForce(e, m, {}, "frame " + std::to_string(frame));
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(UnknownIsOccupied, RandomMaps, ::testing::Combine(::testing::Bool(), ::testing::Bool()), [](const auto& p) {
   return std::string(std::get<0>(p.param) ? "UnknownOccupied" : "UnknownFree") + (std::get<1>(p.param) ? "NegativeCapped" : "NegativeFull");
 });
@@ -491,7 +540,7 @@ TEST(Esdf, UnknownSpaceAndTheTrack) {
   EsdfMap e(m, cfg);
   e.rebuild();
   // Outside the map: unknown = obstacle.
-  EXPECT_EQ(e.distance(Vec3(-3, 0, 0)), -cfg.max_distance);
+  EXPECT_EQ(e.distance(Vec3(-3, 0, 0)), -cfg.max_negative_distance);  // as deep unknown voxels inside the blocks
   EXPECT_TRUE(e.isObstacle(Index3(-1, 0, 0)));
   // The free box is 4 × 2 × 2 m (8 voxels of 0.25 m across y and z): voxel (8, 3, 3) is 4 voxel
   // centres from the unknown outside, 3.5 voxels from the boundary.

@@ -200,8 +200,12 @@ TEST(MapPipeline, MapEsdfTakesTheConfigSectionAndOnlyTheGivenFlags) {
   const io::EsdfFileContents from_config = mapEsdf("config", "-c " + dir + "/esdf.yaml");
   EXPECT_EQ(from_config.max_distance, 3.5);
   EXPECT_FALSE(from_config.unknown_is_occupied);
-  const io::EsdfFileContents flag_wins = mapEsdf("flag", "-c " + dir + "/esdf.yaml --max-distance 2");
+  EXPECT_EQ(defaults.max_negative_distance, esdf::EsdfConfig{}.max_negative_distance);
+  EXPECT_EQ(from_config.max_negative_distance, esdf::EsdfConfig{}.max_negative_distance);
+  const io::EsdfFileContents flag_wins = mapEsdf("flag", "-c " + dir + "/esdf.yaml --max-distance 2 --max-negative-distance 0.3");
   EXPECT_EQ(flag_wins.max_distance, 2.0);
+  EXPECT_EQ(flag_wins.max_negative_distance, 0.3);
+  EXPECT_EQ(flag_wins.background, 2.0);  // unknown is free in esdf.yaml: the free side's extreme
   EXPECT_FALSE(flag_wins.unknown_is_occupied);  // kept from the file: the flag changed one field only
   fs::remove_all(dir);
 }

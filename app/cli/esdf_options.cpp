@@ -9,6 +9,11 @@ namespace sonarmap::cli {
 
 void EsdfOptions::add(CLI::App& sub, bool with_track) {
   max_distance_option = sub.add_option("--max-distance", config.max_distance, "esdf.max_distance_m: distances are computed up to this (m)")->capture_default_str();
+  max_negative_distance_option =
+      sub.add_option("--max-negative-distance", config.max_negative_distance,
+                     "esdf.max_negative_distance_m: inside obstacles and unknown space distances are computed only up to this "
+                     "(m, at most --max-distance; the sign is exact everywhere)")
+          ->capture_default_str();
   sub.add_flag("--unknown-free", unknown_free,
                "esdf.unknown_is_occupied = false: unknown space counts as free (default: as an obstacle)");
   track_radius_option = sub.add_option("--track-radius", config.track_radius, "esdf.track_radius_m: voxels this close to the vehicle track are free (m)")
@@ -27,6 +32,7 @@ esdf::EsdfConfig EsdfOptions::resolved(const esdf::EsdfConfig& base) const {
   esdf::EsdfConfig c = base;
   const auto given = [](const CLI::Option* o) { return o && o->count() > 0; };
   if (given(max_distance_option)) c.max_distance = config.max_distance;
+  if (given(max_negative_distance_option)) c.max_negative_distance = config.max_negative_distance;
   if (given(track_radius_option)) c.track_radius = config.track_radius;
   if (given(local_radius_option)) c.local_radius = config.local_radius;
   if (unknown_free) c.unknown_is_occupied = false;

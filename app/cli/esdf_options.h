@@ -15,6 +15,7 @@ struct EsdfOptions {
   std::string track;  // a track.csv; empty: MAP's folder's track.csv if there is one
   bool no_track = false;
   CLI::Option* max_distance_option = nullptr;  // to tell a given flag from its default
+  CLI::Option* max_negative_distance_option = nullptr;
   CLI::Option* track_radius_option = nullptr;
   CLI::Option* local_radius_option = nullptr;
 

@@ -39,6 +39,9 @@ void bindEsdf(py::module_& m) {
   py::class_<esdf::EsdfConfig>(m, "EsdfConfig", "Parameters of the distance field (`sonarmap config --defaults`, section esdf).")
       .def(py::init<>())
       .def_readwrite("max_distance", &esdf::EsdfConfig::max_distance, "m; distances up to this, beyond ±max_distance (default 5)")
+      .def_readwrite("max_negative_distance", &esdf::EsdfConfig::max_negative_distance,
+                     "m; inside obstacles and unknown space distances only up to this (at most max_distance; beyond "
+                     "-max_negative_distance, the sign is exact everywhere; default 0.5)")
       .def_readwrite("unknown_is_occupied", &esdf::EsdfConfig::unknown_is_occupied,
                      "unknown space counts as an obstacle (default True: never plan through water nobody saw)")
       .def_readwrite("track_radius", &esdf::EsdfConfig::track_radius, "m; voxels this close to the vehicle's track are free (default 1)")
@@ -49,7 +52,8 @@ void bindEsdf(py::module_& m) {
 Obstacles: occupied voxels, and unknown ones when unknown_is_occupied; free: free voxels and the
 vehicle's track. A free voxel holds +(D − ½ voxel), an obstacle −(D − ½ voxel), D the distance
 between voxel centres to the nearest voxel of the other class (exact Euclidean, by parent
-propagation over 26 neighbours), up to ±max_distance. The EsdfMap keeps its OccupancyMap alive.)doc")
+propagation over 26 neighbours), up to +max_distance and -max_negative_distance (outside the allocated
+blocks: the unknown class's extreme). The EsdfMap keeps its OccupancyMap alive.)doc")
       .def(py::init<const map::OccupancyMap&, const esdf::EsdfConfig&>(), py::arg("occupancy"), py::arg("config") = esdf::EsdfConfig(),
            py::keep_alive<1, 2>())
       .def_property_readonly("config", &esdf::EsdfMap::config)

@@ -81,3 +81,20 @@ def test_mapping_config_carries_the_esdf_section():
     assert "esdf:" in cfg.to_yaml() and "max_distance_m: 3.5" in cfg.to_yaml()
     with pytest.raises(RuntimeError, match=r"esdf.max_distance_m"):
         sonarmap.MappingConfig.from_yaml("esdf: {max_distance_m: -1}\n")
+
+
+def test_negative_side_is_capped_at_max_negative_distance(example_map):
+    m, _ = example_map
+    assert sonarmap.EsdfConfig().max_negative_distance == 0.5
+    cfg = sonarmap.EsdfConfig()
+    cfg.max_negative_distance = 0.3  # unknown space is an obstacle (the default)
+    esdf = sonarmap.EsdfMap(m, cfg)
+    esdf.rebuild()
+    d = esdf.distance(m.voxels()["centre"])
+    assert d.min() >= -0.3 - 1e-9 and d.max() <= cfg.max_distance + 1e-9
+    # Outside the blocks: the unknown class's extreme, the cap (as deep unknown voxels inside them).
+    assert esdf.distance(np.array([[1e3, 1e3, 1e3]]))[0] == pytest.approx(-0.3)
+    parsed = sonarmap.MappingConfig.from_yaml("esdf: {max_negative_distance_m: 0.3}\n")
+    assert parsed.esdf.max_negative_distance == 0.3
+    with pytest.raises(RuntimeError, match=r"esdf.max_negative_distance_m"):
+        sonarmap.MappingConfig.from_yaml("esdf: {max_negative_distance_m: 0}\n")

@@ -30,6 +30,8 @@ for k in ("detection", "tensor", "block_selection", "voxel_update", "total", "cp
     assert row["ms"][k] >= 0, k
 assert row["voxel_updates"] > 100000 and row["returns"] > 0
 assert row["bytes_per_voxel"] > 8
+# the ESDF: 8-byte voxels (static_assert in esdf_map.h) plus per-block slots and hash nodes (~0.1 byte)
+assert 8 < row["esdf_bytes_per_voxel"] < 8.5, row["esdf_bytes_per_voxel"]
 assert row["octomap"]["rays"] == 16 * row["returns"], (row["octomap"]["rays"], row["returns"])
 q = row["quality_vs_reference"]
 assert q["max_abs_log_odds_difference"] < 1e-4 and q["class_mismatches"] == 0 and q["observed_mismatches"] == 0, q

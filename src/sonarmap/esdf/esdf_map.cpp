@@ -180,12 +180,20 @@ void EsdfMap::addTrackSegment(const Vec3& a, const Vec3& b) {
 }
 
 void EsdfMap::beginWave() {
-  // Three marks per wave (epochs 1 … 255); when they wrap, every mark is cleared (once per 85 waves).
-  if (epoch_ > 252) {
-    for (Slot& s : slots_)
-      for (EsdfVoxel& v : s.block->voxels()) v.mark = 0;
-    epoch_ = 0;
-  }
+  // Three marks per wave, epochs 1 … 255 (85 waves), then again from 1 — with no reset of the marks
+  // left in the voxels (until round 5 every mark of the map was cleared here: work proportional to
+  // the map). None is needed, because at the end of every wave
+  //   * a voxel with a parent holds 0 or an expanded epoch (≡ 0 mod 3): every queued or seeded voxel
+  //     is pushed and expanded before the wave ends, an improved one has its mark set to 0 and is
+  //     pushed again;
+  //   * a voxel without a parent may hold an old cleared epoch (≡ 1), but every test of the cleared and
+  //     queued marks (raiseAndSeed, queueShell) skips a voxel without a parent anyway;
+  //   * the expanded test (the lower wave) reads only voxels pushed in this wave, whose mark the push
+  //     path has set (0, cleared or queued).
+  // So an old mark never equals a current cleared or queued epoch where it matters, and never the
+  // current expanded one either (test RandomMaps.WaveMarksNeedNoResetWhenTheEpochsWrap).
+  static_assert(255 % 3 == 0, "the three epochs keep their residues mod 3 across the wrap");
+  if (epoch_ > 252) epoch_ = 0;
   cleared_mark_ = ++epoch_;
   queued_mark_ = ++epoch_;
   expanded_mark_ = ++epoch_;
@@ -474,9 +482,22 @@ EsdfUpdateStats EsdfMap::process(bool everywhere, const std::optional<Vec3>& veh
   return stats;
 }
 
+std::size_t EsdfMap::memoryBytes() const {
+  // One unordered_map node: the key, the value, the next pointer and the cached hash.
+  const auto nodes = [](std::size_t count, std::size_t value, std::size_t buckets) {
+    return count * (sizeof(Index3) + value + 2 * sizeof(void*)) + buckets * sizeof(void*);
+  };
+  std::size_t bytes = slots_.capacity() * sizeof(Slot);
+  for (const Slot& s : slots_) bytes += s.block->voxels().capacity() * sizeof(EsdfVoxel) + sizeof(Block) + s.queue.capacity() * sizeof(std::uint32_t);
+  bytes += nodes(layer_.blockCount(), sizeof(void*), layer_.blocks().bucket_count());
+  bytes += nodes(slot_of_.size(), sizeof(std::uint32_t), slot_of_.bucket_count());
+  bytes += nodes(dirty_.size(), 0, dirty_.bucket_count()) + nodes(fresh_.size(), 0, fresh_.bucket_count());
+  return bytes;
+}
+
 double EsdfMap::distance(const Index3& voxel) const {
   const EsdfVoxel* e = layer_.findVoxel(voxel);
-  if (!e) return virtualClass() ? -config_.max_distance : config_.max_distance;
+  if (!e) return unallocatedDistance();
   const double limit = e->obstacle() ? max_negative_ : config_.max_distance;
   const double sign = e->obstacle() ? -1.0 : 1.0;
   if (!e->hasParent()) return sign * limit;

@@ -151,10 +151,14 @@ class EsdfMap {
   bool isObstacle(const Index3& voxel) const;
 
   // Signed distance (m) of the voxel containing p: +max_distance / −max_negative_distance where
-  // nothing of the other class is within range;
-  // outside the allocated blocks the unknown class's extreme (−max_distance when unknown is occupied).
+  // nothing of the other class is within range; outside the allocated blocks unallocatedDistance().
   double distance(const Vec3& p) const { return distance(layer_.pointToVoxel(p)); }
   double distance(const Index3& voxel) const;
+  // The value of every voxel outside the allocated blocks: the extreme of the unknown class, the same
+  // as a voxel of that class deep inside an allocated block (−min(max_negative_distance,
+  // max_distance) when unknown space is an obstacle, +max_distance otherwise). The ESDF file's
+  // background (io::saveEsdf).
+  double unallocatedDistance() const { return virtualClass() ? -max_negative_ : config_.max_distance; }
   // Trilinear interpolation of the voxel-centre distances (continuous, for sampling along paths).
   double interpolatedDistance(const Vec3& p) const;
   // Gradient of the interpolated field by central differences over one voxel (m/m): points away
@@ -164,6 +168,10 @@ class EsdfMap {
   std::optional<Index3> parent(const Index3& voxel) const;
 
   std::size_t pendingBlocks() const { return dirty_.size(); }
+  // Bytes the field holds now: its blocks' voxels, their slots (neighbour links, queues) and both
+  // hash maps' nodes and buckets (the waves' transient buffers excluded). `sonarmap bench` reports it
+  // per voxel.
+  std::size_t memoryBytes() const;
 
  private:
   using Block = map::Block<EsdfVoxel>;
@@ -257,7 +265,9 @@ class EsdfMap {
   std::vector<std::uint32_t> active_;  // slots with a non-empty queue (by block)
   // Per wave, three epochs in EsdfVoxel::mark: cleared (reset by this wave: dist2 is being recomputed),
   // queued (valid, offered to the lower wave by the raise; not checked again) and expanded (passed on
-  // its current value; a later improvement resets the mark).
+  // its current value; a later improvement resets the mark). Wave k of a cycle of 85 has the epochs
+  // 3k − 2, 3k − 1, 3k: cleared ≡ 1, queued ≡ 2, expanded ≡ 0 (mod 3), also after the wrap. Marks left
+  // from earlier waves therefore need no reset (beginWave()).
   std::uint8_t epoch_ = 0;
   std::uint8_t cleared_mark_ = 0, queued_mark_ = 0, expanded_mark_ = 0;
 };

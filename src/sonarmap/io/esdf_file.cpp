@@ -34,7 +34,7 @@ openvdb::Coord coord(const map::Index3& i, const std::string& path) {
 void saveEsdf(const esdf::EsdfMap& esdf, const std::string& path) {
   initializeVdb();
   const auto& cfg = esdf.config();
-  const float background = static_cast<float>(cfg.unknown_is_occupied ? -cfg.max_distance : cfg.max_distance);
+  const float background = static_cast<float>(esdf.unallocatedDistance());
   auto grid = openvdb::FloatGrid::create(background);
   grid->setName("distance");
   auto t = openvdb::math::Transform::createLinearTransform(esdf.voxelSize());
@@ -48,6 +48,7 @@ void saveEsdf(const esdf::EsdfMap& esdf, const std::string& path) {
   grid->insertMeta("sonarmap_format_version", openvdb::Int32Metadata(kEsdfFormatVersion));
   grid->insertMeta("voxel_size_m", openvdb::DoubleMetadata(esdf.voxelSize()));
   grid->insertMeta("max_distance_m", openvdb::DoubleMetadata(cfg.max_distance));
+  grid->insertMeta("max_negative_distance_m", openvdb::DoubleMetadata(std::min(cfg.max_negative_distance, cfg.max_distance)));
   grid->insertMeta("unknown_is_occupied", openvdb::BoolMetadata(cfg.unknown_is_occupied));
   grid->insertMeta("track_radius_m", openvdb::DoubleMetadata(cfg.track_radius));
   grid->setGridClass(openvdb::GRID_UNKNOWN);
@@ -88,6 +89,9 @@ EsdfFileContents loadEsdf(const std::string& path) {
   };
   out.voxel_size = num("voxel_size_m");
   out.max_distance = num("max_distance_m");
+  // Written since the negative side is capped; before, both sides reached max_distance.
+  out.max_negative_distance = grid->getMetadata<openvdb::DoubleMetadata>("max_negative_distance_m") ? num("max_negative_distance_m") : out.max_distance;
+  out.background = static_cast<double>(grid->background());
   if (const auto u = grid->getMetadata<openvdb::BoolMetadata>("unknown_is_occupied")) out.unknown_is_occupied = u->value();
   for (auto it = grid->cbeginValueOn(); it; ++it) {
     const openvdb::Coord c = it.getCoord();

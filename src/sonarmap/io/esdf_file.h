@@ -1,8 +1,9 @@
 #pragma once
 // ESDF outputs: an OpenVDB file (format "sonarmap-esdf/1") with one FloatGrid "distance" holding the
-// signed distance (m) of every voxel of the ESDF's allocated blocks (background +max_distance, or
-// −max_distance when unknown space is an obstacle), at the map's voxel transform (index (i, j, k) at
-// the voxel centre); and a colour-mapped horizontal slice as PNG. A track file (`track.csv`, x,y,z
+// signed distance (m) of every voxel of the ESDF's allocated blocks, at the map's voxel transform
+// (index (i, j, k) at the voxel centre); its background is EsdfMap::unallocatedDistance() (+max_distance,
+// or −max_negative_distance when unknown space is an obstacle: the value of deep unknown voxels inside
+// the blocks too, so a reader sees one value for all unknown space beyond the computed range); and a colour-mapped horizontal slice as PNG. A track file (`track.csv`, x,y,z
 // per line, written by `sonarmap map` next to the map) gives the vehicle's track.
 #include <string>
 #include <vector>
@@ -19,7 +20,10 @@ void saveEsdf(const esdf::EsdfMap& esdf, const std::string& path);
 
 struct EsdfFileContents {
   double voxel_size = 0, max_distance = 0;
+  // m; the obstacle side's range (metadata max_negative_distance_m; files without it: max_distance)
+  double max_negative_distance = 0;
   bool unknown_is_occupied = true;
+  double background = 0;  // m, the grid's background: the value outside the stored voxels
   std::vector<std::pair<map::Index3, float>> voxels;  // every stored voxel, sorted (z, y, x)
 };
 // Reads a file written by saveEsdf (for tests and tools); throws std::runtime_error naming the file.

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "sonarmap/esdf/esdf_map.h"
 #include "sonarmap/io/map_file.h"
 #include "sonarmap/perf/frame_runners.h"
 #include "sonarmap/perf/map_comparison.h"
@@ -63,6 +64,12 @@ BenchResult measure(const BenchFrame& frame, int pooling, int threads, const Ben
   r.voxel_updates_per_s = r.total_ms > 0 ? static_cast<double>(r.voxel_updates) / (r.total_ms * 1e-3) : 0.0;
   const int n = runner.map().layer().blockSize();
   r.bytes_per_voxel = static_cast<double>(io::blockMemoryBytes(n)) / (static_cast<double>(n) * n * n);
+  {  // the distance field over the same map (batch; untimed: its speed is bench/esdf_bench.cpp's)
+    esdf::EsdfMap field(runner.map());
+    field.rebuild();
+    const std::size_t voxels = field.layer().voxelCount();
+    r.esdf_bytes_per_voxel = voxels ? static_cast<double>(field.memoryBytes()) / static_cast<double>(voxels) : 0.0;
+  }
 
   StreamingBound bound(frame, runner.map());
   std::vector<double> stream, stream_cpu;
@@ -148,6 +155,7 @@ std::string benchReportJson(const std::vector<BenchResult>& results, const Bench
                           {"voxel_updates", r.voxel_updates},
                           {"voxel_updates_per_s", r.voxel_updates_per_s},
                           {"bytes_per_voxel", r.bytes_per_voxel},
+                          {"esdf_bytes_per_voxel", r.esdf_bytes_per_voxel},
                           {"streaming_bound_ms", r.streaming_ms},
                           {"streaming_bound_cpu_ms", r.streaming_cpu_ms},
                           {"ratio_to_streaming_bound", r.ratio_to_streaming}};
@@ -168,14 +176,15 @@ std::string benchReportTable(const std::vector<BenchResult>& results) {
   o << std::fixed;
   o << std::left << std::setw(16) << "configuration" << std::right << std::setw(3) << "k" << std::setw(4) << "thr"
     << std::setw(9) << "total" << std::setw(9) << "cpu" << std::setw(8) << "detect" << std::setw(8) << "tensor" << std::setw(8) << "select"
-    << std::setw(8) << "update" << std::setw(11) << "Mvox/s" << std::setw(6) << "B/vox" << std::setw(9) << "stream"
+    << std::setw(8) << "update" << std::setw(11) << "Mvox/s" << std::setw(6) << "B/vox" << std::setw(7) << "ESDF B" << std::setw(9) << "stream"
     << std::setw(7) << "x str" << std::setw(10) << "octomap" << std::setw(8) << "x octo" << std::setw(10) << "max|dl|"
     << std::setw(7) << "class" << "\n";
   for (const BenchResult& r : results) {
     o << std::left << std::setw(16) << r.name << std::right << std::setw(3) << r.pooling << std::setw(4) << r.threads
       << std::setprecision(2) << std::setw(9) << r.total_ms << std::setw(9) << r.cpu_ms << std::setw(8) << r.detection_ms << std::setw(8) << r.tensor_ms
       << std::setw(8) << r.selection_ms << std::setw(8) << r.update_ms << std::setprecision(1) << std::setw(11)
-      << r.voxel_updates_per_s * 1e-6 << std::setw(6) << r.bytes_per_voxel << std::setprecision(2) << std::setw(9)
+      << r.voxel_updates_per_s * 1e-6 << std::setw(6) << r.bytes_per_voxel << std::setw(7) << r.esdf_bytes_per_voxel
+      << std::setprecision(2) << std::setw(9)
       << r.streaming_cpu_ms << std::setprecision(1) << std::setw(7) << r.ratio_to_streaming;
     if (r.octomap_run)
       o << std::setprecision(1) << std::setw(10) << r.octomap_cpu_ms << std::setw(8) << r.speedup_vs_octomap;
@@ -189,6 +198,7 @@ std::string benchReportTable(const std::vector<BenchResult>& results) {
     o << "\n";
   }
   o << "times: ms per frame, medians (wall; cpu = process CPU time); k = pooling;\n"
+       "B/vox: bytes per voxel of the occupancy layer; ESDF B: of the distance field over the same map;\n"
        "stream, octomap: CPU ms of the baselines; x str = cpu / streaming lower bound; x octo = OctoMap / cpu (CPU times);\n"
        "max|dl| and class: largest log-odds difference and voxels classified differently vs the reference integrator\n";
   return o.str();

@@ -31,6 +31,7 @@ struct BenchResult {
   std::uint64_t returns = 0, blocks = 0, voxel_updates = 0;  // per frame
   double voxel_updates_per_s = 0;                            // voxel_updates / total
   double bytes_per_voxel = 0;                                // occupancy layer, per allocated voxel
+  double esdf_bytes_per_voxel = 0;                           // the ESDF of that map (EsdfMap::memoryBytes), per voxel
   double streaming_ms = 0, streaming_cpu_ms = 0;             // the lower bound's pass (wall, CPU)
   double ratio_to_streaming = 0;                             // cpu / streaming cpu
   bool octomap_run = false;
