@@ -129,6 +129,7 @@ TEST(TensorStencils, SameTensorAsThePlainSeparableEvaluation) {
 // The maximum combination stamps a run of consecutive returns of a beam once (TensorOptions::merge_runs):
 // bit for bit the tensor of one stencil per return, and within float rounding of the plain separable
 // evaluation. Images with runs of every length (1 to longer than a band of 8 rows and than the stencil),
+// stencil rows of 8, 16 and more floats,
 // runs touching the first and the last row, neighbouring beams with overlapping runs, and isolated returns.
 TEST(TensorStencils, RunsOfReturnsStampTheSameTensorAsOneStencilPerReturn) {
   std::mt19937 rng(44);
@@ -141,6 +142,7 @@ TEST(TensorStencils, RunsOfReturnsStampTheSameTensorAsOneStencilPerReturn) {
     int long_runs = 0, edge_runs = 0;
     for (int b = 0; b < cols; ++b) {
       if (b % 7 == 3) continue;  // silent beams
+      if (trial % 8 == 6 && b % 37 != 0) continue;  // wide stencils (below): few beams, so that no nearer return hides a stencil's tail
       for (int r = b % 3 == 0 ? 0 : gap(rng); r < rows;) {
         const int n = length(rng);
         for (int k = r; k < std::min(rows, r + n); ++k) image.at(k, b) = 60.0f;
@@ -149,8 +151,9 @@ TEST(TensorStencils, RunsOfReturnsStampTheSameTensorAsOneStencilPerReturn) {
         r += n + 1 + gap(rng);
       }
     }
-    for (float& v : image.data())
-      if (lone(rng)) v = 80.0f;
+    if (trial % 8 != 6)
+      for (float& v : image.data())
+        if (lone(rng)) v = 80.0f;
     SensorModelConfig config;
     config.combination = TensorCombination::kMax;
     config.elevation_levels = 3 + 2 * (trial % 5);
@@ -158,6 +161,7 @@ TEST(TensorStencils, RunsOfReturnsStampTheSameTensorAsOneStencilPerReturn) {
     if (trial % 4 == 1) config.sigma_range = 2.3 * sonar.binSize();  // σ not a whole number of bins
     if (trial % 4 == 2) config.sigma_azimuth = 0.6 * sonar.meanBeamSpacing();
     if (trial % 4 == 3) config.sigma_range = 0.4 * sonar.binSize();  // a stencil of few rows
+    if (trial % 8 == 6) config.sigma_azimuth = 2.5 * sonar.meanBeamSpacing();  // rows wider than 16 floats
     const ReturnStencils stencils(sonar, config);
     ASSERT_TRUE(stencils.centrePeaked()) << "trial " << trial << ": the runs would not be used";
     TensorOptions runs, each;

@@ -252,9 +252,10 @@ SONARMAP_SIMD_CLONES void addRow(float* __restrict dst, const float* __restrict 
 }
 
 // One return's stencil rows d0 … d1 of levels 0 … levels − 1 into the tensor: `dst` is the cell
-// (level 0, row of d0, first beam of the window), `src` the stencil's row d0 of level 0. Rows of
-// `width` = 8 or 16 floats are combined 8 floats at a time through GCC's vector extension (one AVX2
-// operation in the AVX2 clone, two SSE ones in the baseline): written as a scalar loop, the sum was
+// (level 0, row of d0, first beam of the window), `src` the stencil's row d0 of level 0. Rows of a
+// multiple of 8 floats (all but a window cut at the last beam) are combined 8 floats at a time
+// through GCC's vector extension (one AVX2 operation in the AVX2 clone, two SSE ones in the
+// baseline): written as a scalar loop, the sum was
 // vectorized but the maximum was not (GCC 12 unrolled it into scalar maxss). kMax: the maximum
 // (TensorCombination::kMax), else the log-odds sum.
 typedef float Float8 __attribute__((vector_size(32)));
@@ -266,7 +267,19 @@ inline void combineStencil(float* __restrict dst, size_t level_stride, size_t ro
     float* d = dst + static_cast<size_t>(l) * level_stride;
     const float* s = src + static_cast<size_t>(l) * src_level_stride;
     for (int r = 0; r < rows; ++r, d += row_stride, s += src_row_stride) {
-      if (n == 16 || n == 8) {
+      if (n == 16 || n == 8) {  // the common widths, unrolled
+        for (int j = 0; j < n; j += 8) {
+          Float8 a, b;
+          __builtin_memcpy(&a, d + j, sizeof a);
+          __builtin_memcpy(&b, s + j, sizeof b);
+          if constexpr (kMax) {
+            a = a < b ? b : a;
+          } else {
+            a = a + b;
+          }
+          __builtin_memcpy(d + j, &a, sizeof a);
+        }
+      } else if (n % 8 == 0) {  // wider stencils (many beams per σ, e.g. source B's 2048 beams)
         for (int j = 0; j < n; j += 8) {
           Float8 a, b;
           __builtin_memcpy(&a, d + j, sizeof a);
