@@ -60,7 +60,9 @@ TEST(ElevationAttribution, DisabledLeavesTheTensorAlone) {
   Fixture f;
   f.setBelief(f.node(f.tensor(), 5), -3.0f);
   model::ProbabilityTensor b = f.tensor();
-  EXPECT_EQ(attributeElevationToMap(b, f.sonar, f.map, f.pose, {}), 0u);
+  ElevationAttributionConfig off;
+  off.enabled = false;  // on by default since docs/detection.md §8
+  EXPECT_EQ(attributeElevationToMap(b, f.sonar, f.map, f.pose, off), 0u);
   EXPECT_EQ(f.tensor().data(), b.data());
 }
 

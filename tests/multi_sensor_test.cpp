@@ -93,8 +93,12 @@ TEST(MultiSensor, SharedMapEqualsPooledLayersWithoutClamping) {
   auto sensors = twoSonars();
   // The equality needs a linear update. The loss limit (max_free_log_odds_per_frame) depends on whether
   // the voxel is occupied before the frame, i.e. on the other sensor's evidence in the shared map but
-  // not in a per-sensor layer: like the clamp, it is switched off here.
-  for (auto& s : sensors) s.integrator.max_free_log_odds_per_frame = 0.0;
+  // not in a per-sensor layer: like the clamp, it is switched off here. So is elevation attribution,
+  // which shares each return out by the map's belief before the frame (the shared map's, or the layer's).
+  for (auto& s : sensors) {
+    s.integrator.max_free_log_odds_per_frame = 0.0;
+    s.integrator.elevation_attribution.enabled = false;
+  }
   MultiSensorIntegrator shared(wideClampConfig(FusionMode::kSharedMap), sensors);
   MultiSensorIntegrator layered(wideClampConfig(FusionMode::kPerSensorLayers), sensors);
   std::mt19937 rng(2);

@@ -19,7 +19,7 @@ cat >"$WORK/1m.yaml" <<'Y'
 map: {voxel_size_m: 1.0}
 preprocess: {detector: floor, floor_threshold: 7710, detect_before_pooling: true, pooling: percentile}
 model: {combination: log_odds_sum, silent_beams: max_range}
-integrator: {max_free_log_odds_per_frame: 0}
+integrator: {max_free_log_odds_per_frame: 0, elevation_attribution: false}
 Y
 printf 'map: {voxel_size_m: 1.0}\n' >"$WORK/1m_defaults.yaml"
 printf 'map: {voxel_size_m: 1.0}\npreprocess: {detector: floor, floor_threshold: 30, detect_before_pooling: true, pooling: percentile}\n' \
@@ -54,8 +54,9 @@ berm = {r["name"]: r for r in both["open_water"]["regions"]}["above_berm"]["frac
 berm_h = {r["name"]: r for r in horiz["open_water"]["regions"]}["above_berm"]["fraction"]
 print(f'above-berm false occupancy: both {berm}, horizontal only {berm_h}')
 # Measured at this size (seed 1, tuned config): 6 of 7 found (pylon_1 is never in line of sight),
-# mean error 0.93 m, max 1.42 m; above the berm 0.071 (both) vs 0.262 (horizontal only). Defaults:
-# phantom rate 0.59 and 4 pylons found, against 0.875 for the raw floor 30.
+# mean error 0.93 m, max 1.42 m; above the berm 0.071 (both) vs 0.262 (horizontal only). Defaults
+# (elevation attribution on, docs/detection.md §8): phantom rate 0.525 and 6 of 6 pylons found (0.532
+# with attribution off), against 0.875 for the raw floor 30.
 errors = []
 if L["found"] < 6: errors.append(f'only {L["found"]} pylons found (< 6)')
 if L["in_view"] < 6: errors.append(f'only {L["in_view"]} pylons in line of sight (< 6)')

@@ -2,7 +2,8 @@
 # The lakebed at its own size (89 frames, `sonarmap simulate lakebed` without --frames), mapped with the
 # DEFAULTS and with the front end they replaced (configs/pre_issue9_defaults.yaml), both evaluated with
 # the honest metrics: the defaults must have the lower phantom rate, the higher surface precision and
-# fewer false objects, and keep most of the old recall. It replaces the earlier issue's solid-inclusive
+# fewer false objects, and keep most of the old recall; and a phantom rate clearly below the same
+# defaults with elevation attribution off (docs/detection.md §8). It replaces the earlier issue's solid-inclusive
 # F1 >= 0.8, a figure that counted every voxel inside a solid as correct (docs/evaluation.md). Issue 9's
 # own targets (phantom rate <= 2 %, recall >= 0.85, every object, no false one) are NOT met yet and are
 # reported, not asserted (docs/detection.md §7). Skipped (exit 77) in sanitizer builds, where the

@@ -5,7 +5,8 @@
 # both against the ground truth with the honest metrics (docs/evaluation.md), and require the defaults
 # to be the better map where issue 9 says they must be: fewer phantoms, a larger share of occupied
 # voxels on the surface, fewer false objects. Recall is what the defaults pay for it (docs/detection.md
-# §7); it has a guard, not a target.
+# §7); it has a guard, not a target. A third map, the defaults with elevation attribution off, must
+# have a clearly higher phantom rate (docs/detection.md §8).
 # $1 = sonarmap binary, $2 = source dir, $3 = build dir. Small enough for CI under ASan.
 set -euo pipefail
 SONARMAP="$1"

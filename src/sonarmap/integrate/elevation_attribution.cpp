@@ -22,6 +22,48 @@ void ElevationAttributionConfig::validate() const {
     throw std::invalid_argument("integrator.elevation_attribution_max_weight: must be finite and >= 1, got " + std::to_string(max_weight));
 }
 
+namespace {
+
+// x^γ: by multiplications for the small integer exponents of the defaults (γ = 4: two squarings),
+// std::pow otherwise.
+double weightPower(double x, double exponent) {
+  if (exponent == 1.0) return x;
+  if (exponent == 2.0) return x * x;
+  if (exponent == 4.0) {
+    const double x2 = x * x;
+    return x2 * x2;
+  }
+  return std::pow(x, exponent);
+}
+
+// The map's belief at world points, remembering the last block looked up: the cells of one arc and
+// of neighbouring beams mostly fall in the same block, so most lookups need no hash probe.
+class BeliefLookup {
+ public:
+  explicit BeliefLookup(const map::BlockLayer<map::OccupancyVoxel>& layer) : layer_(layer) {}
+  double at(const Vec3& p) {
+    const map::Index3 v = layer_.pointToVoxel(p);
+    const map::Index3 b = layer_.voxelToBlock(v);
+    if (!valid_ || b != block_index_) {
+      block_index_ = b;
+      block_ = layer_.findBlock(b);
+      valid_ = true;
+    }
+    if (!block_) return 0.5;
+    const map::Index3 l = layer_.voxelToLocal(v);
+    const map::OccupancyVoxel& voxel = block_->at(static_cast<int>(l.x()), static_cast<int>(l.y()), static_cast<int>(l.z()));
+    return voxel.observations > 0 ? model::logistic(voxel.log_odds) : 0.5;
+  }
+
+ private:
+  const map::BlockLayer<map::OccupancyVoxel>& layer_;
+  map::Index3 block_index_ = map::Index3::Zero();
+  const map::BlockLayer<map::OccupancyVoxel>::BlockType* block_ = nullptr;
+  bool valid_ = false;
+};
+
+}  // namespace
+
 size_t attributeElevationToMap(model::ProbabilityTensor& tensor, const SonarDescription& sonar,
                                const map::OccupancyMap& map, const Pose& world_from_sonar,
                                const ElevationAttributionConfig& config) {
@@ -32,29 +74,31 @@ size_t attributeElevationToMap(model::ProbabilityTensor& tensor, const SonarDesc
   const auto& elevations = tensor.levelElevations();
   const Mat3 rot = world_from_sonar.rotationMatrix();
   const Vec3 origin = world_from_sonar.position();
-  std::vector<double> cos_el(static_cast<size_t>(levels)), sin_el(static_cast<size_t>(levels));
-  for (int l = 0; l < levels; ++l) {
-    cos_el[static_cast<size_t>(l)] = std::cos(elevations[static_cast<size_t>(l)]);
-    sin_el[static_cast<size_t>(l)] = std::sin(elevations[static_cast<size_t>(l)]);
+  // World direction of every (beam, level) ray, once per frame: a cell is origin + r · direction.
+  std::vector<Vec3> direction(static_cast<size_t>(beams) * static_cast<size_t>(levels));
+  for (int j = 0; j < beams; ++j) {
+    const double az = sonar.bearings[static_cast<size_t>(j)];
+    for (int l = 0; l < levels; ++l) {
+      const double el = elevations[static_cast<size_t>(l)];
+      direction[static_cast<size_t>(j) * static_cast<size_t>(levels) + static_cast<size_t>(l)] =
+          rot * Vec3(std::cos(az) * std::cos(el), std::sin(az) * std::cos(el), std::sin(el));
+    }
   }
   const auto& layer = map.layer();
   std::atomic<size_t> arcs{0};
   tbb::parallel_for(tbb::blocked_range<int>(0, bins), [&](const tbb::blocked_range<int>& rows) {
     std::vector<double> prob(static_cast<size_t>(levels));
+    BeliefLookup belief(layer);
     size_t local = 0;
     for (int i = rows.begin(); i != rows.end(); ++i) {
       const double r = sonar.binCentre(i);
       for (int j = 0; j < beams; ++j) {
         double mass = 0.0, weighted = 0.0;
-        const double az = sonar.bearings[static_cast<size_t>(j)];
-        const double ca = std::cos(az), sa = std::sin(az);
+        const Vec3* dir = direction.data() + static_cast<size_t>(j) * static_cast<size_t>(levels);
         for (int l = 0; l < levels; ++l) {
           const float t = tensor.at(l, i, j);
           if (!(t > 0.0f)) continue;
-          const double c = cos_el[static_cast<size_t>(l)];
-          const Vec3 p = origin + rot * Vec3(r * ca * c, r * sa * c, r * sin_el[static_cast<size_t>(l)]);
-          const map::OccupancyVoxel* v = layer.findVoxel(p);
-          const double pi = v && v->observations > 0 ? model::logistic(v->log_odds) : 0.5;
+          const double pi = belief.at(origin + r * dir[l]);
           prob[static_cast<size_t>(l)] = pi;
           mass += t;
           weighted += t * pi;
@@ -64,7 +108,7 @@ size_t attributeElevationToMap(model::ProbabilityTensor& tensor, const SonarDesc
         for (int l = 0; l < levels; ++l) {
           float& t = tensor.at(l, i, j);
           if (!(t > 0.0f)) continue;
-          const double w = std::min(config.max_weight, std::pow(prob[static_cast<size_t>(l)] / mean, config.exponent));
+          const double w = std::min(config.max_weight, weightPower(prob[static_cast<size_t>(l)] / mean, config.exponent));
           t = static_cast<float>(t * w);
         }
         ++local;

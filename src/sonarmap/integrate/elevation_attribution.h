@@ -19,10 +19,17 @@
 
 namespace sonarmap::integrate {
 
+// Defaults (docs/detection.md §8): on, γ = 4, w_max = 4. Chosen on the lakebed and the 1 m bridge,
+// validated unchanged on the harbour and a noisier 16-bit lakebed: the phantom rate falls on every
+// one (lakebed 89 frames 5.8 → 3.8 %, harbour 29.0 → 24.4 %), and at equal recall too, so it is not a
+// threshold slide; recall falls by up to 0.06 (harbour 0.928 → 0.870). The 0.1 m bridge at 40–60 m,
+// where the levels sample the map 1–1.5 m apart, is 0.2 points worse (52.4 → 52.6 %). The earlier
+// γ = 1, w_max = 2 (off by default) gained almost nothing: the cap of 2 kept the arc's voxels that
+// other views had already confirmed from taking the evidence away from the rest.
 struct ElevationAttributionConfig {
-  bool enabled = false;
-  double exponent = 1.0;     // γ: how sharply the belief shares the evidence out
-  double max_weight = 2.0;   // w_max: a voxel never gets more than this multiple of A's evidence
+  bool enabled = true;
+  double exponent = 4.0;     // γ: how sharply the belief shares the evidence out
+  double max_weight = 4.0;   // w_max: a voxel never gets more than this multiple of A's evidence
 
   void validate() const;  // throws std::invalid_argument naming the field
 };

@@ -95,7 +95,7 @@ std::vector<Field> integratorFields(const integrate::TensorIntegratorConfig& c) 
       {"max_free_log_odds_per_frame", c.max_free_log_odds_per_frame,
        "an occupied voxel loses at most this per frame (log-odds; 0 = no limit): 4 = one missed echo cannot flip a clamped voxel"},
       {"elevation_attribution", c.elevation_attribution.enabled,
-       "true: share each return's evidence along its elevation arc by the map's belief (ours, docs/integration.md)"},
+       "true: share each return's evidence along its elevation arc by the map's belief (ours, docs/integration.md; on since docs/detection.md 8)"},
       {"elevation_attribution_exponent", c.elevation_attribution.exponent,
        "gamma of the weights (p / mean p)^gamma; 0 = source A's model"},
       {"elevation_attribution_max_weight", c.elevation_attribution.max_weight,
