@@ -336,5 +336,45 @@ TEST(MapFile, SummaryCounts) {
   EXPECT_GE(s.memory_bytes, 2u * 16 * 16 * 16 * sizeof(map::OccupancyVoxel));
 }
 
+// The summary (per-block bounds of the observed voxels) against a plain pass over every voxel, extending
+// the box by each observed voxel's cube: the same counts and exactly the same box, on a sparse random
+// map with negative indices and voxel size 0.1 (not exact in binary).
+TEST(MapFile, SummaryEqualsAPlainPassOverEveryVoxel) {
+  map::OccupancyMapConfig config;
+  config.voxel_size = 0.1;
+  map::OccupancyMap m(config);
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> coord(-70, 50);
+  std::uniform_real_distribution<float> lo(-3.0f, 3.0f);
+  for (int k = 0; k < 3000; ++k) {
+    auto& v = m.layer().allocateVoxel(map::Index3(coord(rng), coord(rng), coord(rng) / 4));
+    v = {lo(rng), k % 5 == 0 ? 0u : static_cast<std::uint32_t>(1 + k % 3)};
+  }
+  m.layer().allocateBlock(map::Index3(40, 40, 40));  // a block with nothing observed
+  io::MapSummary plain;
+  const double vs = m.layer().voxelSize();
+  m.layer().forEachVoxel([&](const map::Index3& i, const map::OccupancyVoxel& v) {
+    if (v.observations == 0) return;
+    ++plain.observed;
+    const auto c = m.classify(v);
+    plain.occupied += c == map::Occupancy::kOccupied;
+    plain.free += c == map::Occupancy::kFree;
+    plain.unknown_observed += c == map::Occupancy::kUnknown;
+    plain.observed_box.extend(i.cast<double>() * vs);
+    plain.observed_box.extend((i.cast<double>().array() + 1.0).matrix() * vs);
+  });
+  const io::MapSummary s = io::summarizeMap(m);
+  EXPECT_GT(plain.occupied, 0u);
+  EXPECT_GT(plain.free, 0u);
+  EXPECT_EQ(s.observed, plain.observed);
+  EXPECT_EQ(s.occupied, plain.occupied);
+  EXPECT_EQ(s.free, plain.free);
+  EXPECT_EQ(s.unknown_observed, plain.unknown_observed);
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_EQ(s.observed_box.min[a], plain.observed_box.min[a]) << "axis " << a;
+    EXPECT_EQ(s.observed_box.max[a], plain.observed_box.max[a]) << "axis " << a;
+  }
+}
+
 }  // namespace
 }  // namespace sonarmap

@@ -434,17 +434,31 @@ MapSummary summarizeMap(const map::OccupancyMap& map) {
   s.blocks = layer.blockCount();
   s.allocated_voxels = layer.voxelCount();
   const double vs = layer.voxelSize();
-  layer.forEachVoxel([&](const map::Index3& i, const map::OccupancyVoxel& v) {
-    if (v.observations == 0) return;
-    ++s.observed;
-    switch (map.classify(v)) {
-      case map::Occupancy::kOccupied: ++s.occupied; break;
-      case map::Occupancy::kFree: ++s.free; break;
-      case map::Occupancy::kUnknown: ++s.unknown_observed; break;
-    }
-    s.observed_box.extend(i.cast<double>() * vs);
-    s.observed_box.extend((i.cast<double>().array() + 1.0).matrix() * vs);
-  });
+  const int n = layer.blockSize();
+  // Per block, the integer bounds of its observed voxels; the box is extended by their extreme cubes
+  // only: i·vs is monotone in i, so this is the box of every observed voxel's cube, the same doubles
+  // (`sonarmap map` summarizes the whole map twice; per voxel that was ~5 % of the lakebed run).
+  for (const auto& [bi, block] : layer.blocks()) {
+    const map::Index3 origin = layer.blockOrigin(bi);
+    map::Index3 lo(n, n, n), hi(-1, -1, -1);
+    const map::OccupancyVoxel* v = block->data();
+    for (int z = 0; z < n; ++z)
+      for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x, ++v) {
+          if (v->observations == 0) continue;
+          ++s.observed;
+          switch (map.classify(*v)) {
+            case map::Occupancy::kOccupied: ++s.occupied; break;
+            case map::Occupancy::kFree: ++s.free; break;
+            case map::Occupancy::kUnknown: ++s.unknown_observed; break;
+          }
+          lo = lo.cwiseMin(map::Index3(x, y, z));
+          hi = hi.cwiseMax(map::Index3(x, y, z));
+        }
+    if (hi.x() < 0) continue;
+    s.observed_box.extend((origin + lo).cast<double>() * vs);
+    s.observed_box.extend(((origin + hi).cast<double>().array() + 1.0).matrix() * vs);
+  }
   s.memory_bytes = s.blocks * blockMemoryBytes(layer.blockSize());
   return s;
 }
