@@ -419,7 +419,7 @@ TEST_P(RandomMaps, WaveMarksNeedNoResetWhenTheEpochsWrap) {
     if (frame == kFirstVisit || frame == kFirstVisit + 1 || frame == kSecondVisit) touched.push_back(a);
     e.update(touched);
     size_t bad_marks = 0;
-    e.layer().forEachVoxel([&](const Index3&, const esdf::EsdfVoxel& v) { bad_marks += v.hasParent() && v.mark % 3 != 0; });
+    e.layer().forEachVoxel([&](const Index3&, const esdf::EsdfVoxel& v) { bad_marks += v.hasParent() && static_cast<int>(v.mark) % 3 != 0; });
     EXPECT_EQ(bad_marks, 0u) << "frame " << frame << ": voxels with a parent and a cleared or queued mark after the wave";
     if (frame % 10 == 0 || frame == kFirstVisit + 1 || frame == kSecondVisit) compareWithBruteForce(e, m, {}, "frame " + std::to_string(frame));
   }

@@ -41,6 +41,7 @@ EsdfMap::EsdfMap(const map::OccupancyMap& occupancy, const EsdfConfig& config)
   max_neg_dist2_ = static_cast<std::int32_t>(std::floor(neg_cells * neg_cells));
   while ((1 << shift_) < layer_.blockSize()) ++shift_;
   const int n = layer_.blockSize();
+  scratch_.resize(static_cast<size_t>(n) * static_cast<size_t>(n) * static_cast<size_t>(n));
   size_t k = 0;
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy)
@@ -85,7 +86,7 @@ std::uint32_t EsdfMap::allocate(const Index3& bi) {
   if (!inserted) return it->second;
   Block& block = layer_.allocateBlock(bi);
   for (EsdfVoxel& e : block.voxels()) e.setObstacle(virtualClass());
-  Slot s{&block, bi, {}};
+  Slot s{&block, block.data(), bi, {}};
   s.neighbours.fill(kNoSlot);
   s.neighbours[kSelf] = id;
   for (int bz = -1; bz <= 1; ++bz)
@@ -109,27 +110,41 @@ bool EsdfMap::onBlockFace(std::uint32_t local) const {
   return lx == 0 || ly == 0 || lz == 0 || lx == n - 1 || ly == n - 1 || lz == n - 1;
 }
 
-// fn(slot or kNoSlot when unallocated, local index, step) for the 26 neighbours of (slot, local).
-// Interior voxels use linear offsets; the others step into the neighbouring block through its slot,
-// with the precomputed wrap of their face case.
+// fn(voxel or nullptr when unallocated, its slot (kNoSlot), its local index, step) for the 26
+// neighbours of (slot, local). Interior voxels use linear offsets; the others step into the
+// neighbouring block through its slot, with the precomputed wrap of their face case. The tables
+// and block pointers are read into locals first (the loop is the waves' innermost).
 template <class Fn>
 void EsdfMap::forEachNeighbour(std::uint32_t slot, std::uint32_t local, Fn&& fn) {
-  const int n = layer_.blockSize(), mask = n - 1;
+  const int n = layer_.blockSize(), mask = n - 1, shift = shift_;
   const auto l = static_cast<int>(local);
-  const int lx = l & mask, ly = (l >> shift_) & mask, lz = l >> (2 * shift_);
+  const int lx = l & mask, ly = (l >> shift) & mask, lz = l >> (2 * shift);
+  const Step* const steps = steps_.data();
   if (lx > 0 && ly > 0 && lz > 0 && lx < n - 1 && ly < n - 1 && lz < n - 1) {
-    for (const Step& o : steps_) fn(slot, static_cast<std::uint32_t>(l + o.linear), o);
+    EsdfVoxel* const base = slots_[slot].voxels;
+    for (size_t i = 0; i < 26; ++i) {
+      const auto nl = static_cast<std::uint32_t>(l + steps[i].linear);
+      fn(base + nl, slot, nl, steps[i]);
+    }
     return;
   }
   auto cls = [n](int c) { return c == 0 ? 0 : (c == n - 1 ? 2 : 1); };
   const FaceSteps& f = face_steps_[static_cast<size_t>(cls(lx) + 3 * cls(ly) + 9 * cls(lz))];
+  // The 27 blocks around, once (a neighbour's block pointer would otherwise be two dependent loads).
   const Slot& s = slots_[slot];
-  for (size_t i = 0; i < steps_.size(); ++i) {
-    const std::uint32_t ns = s.neighbours[f.block[i]];
-    if (ns == kNoSlot)
-      fn(kNoSlot, 0u, steps_[i]);
+  std::array<std::uint32_t, 27> ns_of;
+  std::array<EsdfVoxel*, 27> base_of;
+  for (size_t k = 0; k < 27; ++k) {
+    ns_of[k] = s.neighbours[k];
+    base_of[k] = ns_of[k] == kNoSlot ? nullptr : slots_[ns_of[k]].voxels;
+  }
+  for (size_t i = 0; i < 26; ++i) {
+    const std::uint8_t k = f.block[i];
+    const auto nl = static_cast<std::uint32_t>(l + f.delta[i]);
+    if (base_of[k] == nullptr)
+      fn(nullptr, kNoSlot, 0u, steps[i]);
     else
-      fn(ns, static_cast<std::uint32_t>(l + f.delta[i]), steps_[i]);
+      fn(base_of[k] + nl, ns_of[k], nl, steps[i]);
   }
 }
 
@@ -183,9 +198,9 @@ void EsdfMap::beginWave() {
   // Three marks per wave, epochs 1 … 255 (85 waves), then again from 1 — with no reset of the marks
   // left in the voxels (until round 5 every mark of the map was cleared here: work proportional to
   // the map). None is needed, because at the end of every wave
-  //   * a voxel with a parent holds 0 or an expanded epoch (≡ 0 mod 3): every queued or seeded voxel
-  //     is pushed and expanded before the wave ends, an improved one has its mark set to 0 and is
-  //     pushed again;
+  //   * a voxel with a parent holds 0 or an expanded epoch (≡ 0 mod 3): every seeded voxel and every
+  //     one queued by queueShell is pushed and expanded before the wave ends, the raise's validated
+  //     voxels get 0 at its end (propagate), an improved one has its mark set to 0 and is pushed again;
   //   * a voxel without a parent may hold an old cleared epoch (≡ 1), but every test of the cleared and
   //     queued marks (raiseAndSeed, queueShell) skips a voxel without a parent anyway;
   //   * the expanded test (the lower wave) reads only voxels pushed in this wave, whose mark the push
@@ -194,9 +209,9 @@ void EsdfMap::beginWave() {
   // current expanded one either (test RandomMaps.WaveMarksNeedNoResetWhenTheEpochsWrap).
   static_assert(255 % 3 == 0, "the three epochs keep their residues mod 3 across the wrap");
   if (epoch_ > 252) epoch_ = 0;
-  cleared_mark_ = ++epoch_;
-  queued_mark_ = ++epoch_;
-  expanded_mark_ = ++epoch_;
+  cleared_mark_ = Epoch{++epoch_};
+  queued_mark_ = Epoch{++epoch_};
+  expanded_mark_ = Epoch{++epoch_};
   current_bucket_ = 0;
 }
 
@@ -253,44 +268,62 @@ void EsdfMap::push(std::uint32_t slot, std::uint32_t local, std::int32_t d2) {
 
 // One pass over the neighbours of every voxel in `cleared` (which grows while the raise spreads):
 //   * raise (when `raise`): a neighbour whose parent now has its own class is cleared and spreads the
-//     raise; a valid one borders the cleared region and is queued once for the lower wave;
-//   * seed: a cleared voxel next to the other class takes the nearest such neighbour as parent. The
-//     lower wave then offers it to its other-class neighbours, so of two adjacent cleared voxels of
-//     different classes one seed suffices (the inside of a new block is seeded that way).
+//     raise; a valid one (its parent still of the other class) borders the cleared region: it is
+//     checked once per wave (marked queued) and
+//   * pull: the cleared voxel takes the best of its valid same-class neighbours' parents (what their
+//     expansion would offer it; until round 5 each valid neighbour was queued and expanded over all
+//     26 of its neighbours, of which only the cleared ones can improve: the others are at the last
+//     wave's fixed point with it, its value unchanged since), and
+//   * seed: a cleared voxel next to the other class takes the nearest such neighbour as parent.
+// A cleared voxel with a value is queued for the lower wave, which offers it to its neighbours: so of
+// two adjacent cleared voxels of different classes one seed suffices (the inside of a new block is
+// seeded that way), and cleared voxels pass the pulled values on among themselves.
 void EsdfMap::raiseAndSeed(std::vector<Item>& cleared, bool raise) {
   const bool virtual_cls = virtualClass();
+  std::vector<Item>& validated = validated_;
   for (size_t head = 0; head < cleared.size(); ++head) {
     const Item item = cleared[head];
     EsdfVoxel& self = voxel(item.slot, item.local);
     const bool cls = self.obstacle();
+    const std::int32_t limit = cls ? max_neg_dist2_ : max_dist2_;
     std::int32_t best = self.dist2();
-    const Step* best_o = nullptr;
-    forEachNeighbour(item.slot, item.local, [&](std::uint32_t ns, std::uint32_t nl, const Step& o) {
-      if (ns == kNoSlot) {
+    int bx = 0, by = 0, bz = 0;
+    forEachNeighbour(item.slot, item.local, [&](EsdfVoxel* up, std::uint32_t ns, std::uint32_t nl, const Step& o) {
+      if (!up) {
         if (virtual_cls != cls && o.d2 < best) {
           best = o.d2;
-          best_o = &o;
+          bx = o.dx, by = o.dy, bz = o.dz;
         }
         return;
       }
-      EsdfVoxel& u = voxel(ns, nl);
+      EsdfVoxel& u = *up;
       if (u.obstacle() != cls) {
         if (o.d2 < best) {
           best = o.d2;
-          best_o = &o;
+          bx = o.dx, by = o.dy, bz = o.dz;
         }
       }
-      if (!raise || u.mark == cleared_mark_ || u.mark == queued_mark_ || !u.hasParent()) return;
-      if (classAtOffset(ns, nl, u.parent) == u.obstacle()) {
-        clear(u);
-        cleared.push_back({ns, nl, EsdfVoxel::kNone});
-      } else {
+      if (!raise || u.mark == cleared_mark_ || !u.hasParent()) return;
+      if (u.mark != queued_mark_) {
+        if (classAtOffset(ns, nl, u.parent) == u.obstacle()) {
+          clear(u);
+          cleared.push_back({ns, nl, EsdfVoxel::kNone});
+          return;
+        }
         u.mark = queued_mark_;
-        push(ns, nl, u.dist2());
+        validated.push_back({ns, nl, 0});
+      }
+      if (u.obstacle() != cls) return;
+      // u's parent seen from this voxel: step to u plus u's parent offset.
+      const int px = o.dx + u.parent[0], py = o.dy + u.parent[1], pz = o.dz + u.parent[2];
+      const std::int32_t d2 = px * px + py * py + pz * pz;
+      if (d2 <= limit && d2 < best) {
+        best = d2;
+        bx = px, by = py, bz = pz;
       }
     });
-    if (!best_o) continue;
-    self.setParent(best_o->dx, best_o->dy, best_o->dz);
+    if (best == EsdfVoxel::kNone) continue;
+    self.setParent(bx, by, bz);
     push(item.slot, item.local, best);
   }
 }
@@ -303,9 +336,9 @@ void EsdfMap::expand(std::uint32_t slot, std::uint32_t local, EsdfUpdateStats& s
   const bool cls = self.obstacle();
   const std::int32_t limit = cls ? max_neg_dist2_ : max_dist2_;
   const std::int16_t px0 = self.parent[0], py0 = self.parent[1], pz0 = self.parent[2];
-  forEachNeighbour(slot, local, [&](std::uint32_t ns, std::uint32_t nl, const Step& o) {
-    if (ns == kNoSlot) return;
-    EsdfVoxel& w = voxel(ns, nl);
+  forEachNeighbour(slot, local, [&](EsdfVoxel* wp, std::uint32_t ns, std::uint32_t nl, const Step& o) {
+    if (!wp) return;
+    EsdfVoxel& w = *wp;
     if (w.obstacle() == cls) {
       // The same parent, seen from the neighbour: parent − neighbour = parent offset − step.
       const int px = px0 - o.dx, py = py0 - o.dy, pz = pz0 - o.dz;
@@ -317,7 +350,7 @@ void EsdfMap::expand(std::uint32_t slot, std::uint32_t local, EsdfUpdateStats& s
       w.setParent(-o.dx, -o.dy, -o.dz);
     }
     ++stats.lowered_voxels;
-    w.mark = 0;
+    w.mark = Epoch::kNone;
     push(ns, nl, w.dist2());
   });
 }
@@ -364,6 +397,13 @@ void EsdfMap::propagate(std::vector<Item>& cleared, bool raise, EsdfUpdateStats&
   raiseAndSeed(cleared, raise);
   if (raise) stats.raised_voxels += cleared.size();
   lower(stats);
+  // The validated voxels are not expanded (the cleared ones pulled from them): their queued mark must
+  // not outlive the wave (beginWave()'s argument: a voxel with a parent holds 0 or an expanded epoch).
+  for (const Item& v : validated_) {
+    EsdfVoxel& e = voxel(v.slot, v.local);
+    if (e.mark == queued_mark_) e.mark = Epoch::kNone;
+  }
+  validated_.clear();
 }
 
 EsdfUpdateStats EsdfMap::rebuild() {
@@ -460,7 +500,27 @@ EsdfUpdateStats EsdfMap::process(bool everywhere, const std::optional<Vec3>& veh
     ++stats.blocks_checked;
     std::vector<EsdfVoxel>& voxels = slots_[slot].block->voxels();
     const map::OccupancyVoxel* occupancy_voxels = occupancy_block ? occupancy_block->voxels().data() : nullptr;
-    for (size_t local = 0; local < voxels.size(); ++local) {
+    // An old block with its occupancy: first only the voxels whose class changed (about 1 %), found
+    // without a branch on the voxel data (classify()'s branches mispredicted on the mixed classes of
+    // a touched block); the same classes as classOf().
+    std::uint32_t candidates = static_cast<std::uint32_t>(voxels.size());
+    const bool compacted = !fresh && occupancy_voxels;
+    if (compacted) {
+      candidates = 0;
+      const float tau = occupancy_->occupiedLogOdds();
+      const bool unknown_is_obstacle = virtualClass();
+      for (std::uint32_t local = 0; local < voxels.size(); ++local) {
+        const map::OccupancyVoxel& o = occupancy_voxels[local];
+        const EsdfVoxel& e = voxels[local];
+        const bool observed = o.observations != 0;
+        const bool occupied = observed & (o.log_odds >= tau), free = observed & (o.log_odds <= -tau);
+        const bool cls = (unknown_is_obstacle ? !free : occupied) & !e.onTrack();
+        scratch_[candidates] = local;
+        candidates += cls != e.obstacle();
+      }
+    }
+    for (std::uint32_t k = 0; k < candidates; ++k) {
+      const std::uint32_t local = compacted ? scratch_[k] : k;
       EsdfVoxel& e = voxels[local];
       const bool cls = classOf(occupancy_voxels ? &occupancy_voxels[local] : nullptr, &e);
       const bool class_changed = cls != (fresh ? virtualClass() : e.obstacle());

@@ -83,6 +83,11 @@ struct EsdfConfig {
 // bookkeeping array cost a second cache miss per visited voxel). The squared distance is not stored
 // but recomputed from the offset (three multiplications, on the cache line already loaded; storing it
 // made the voxel 12 bytes and each wave's footprint 1.5× larger).
+// A wave epoch (EsdfMap). An enum, not std::uint8_t: a store through a char type may alias anything,
+// so every mark store in the waves' inner loops made the compiler reload the block and step tables
+// from memory (measured in docs/esdf_planning.md, round 5).
+enum class Epoch : std::uint8_t { kNone = 0 };
+
 struct EsdfVoxel {
   static constexpr std::int16_t kNoParent = std::numeric_limits<std::int16_t>::min();  // parent[0] without a parent
   // dist2() without a parent: 32768², more than any computed squared distance (≤ 32000²).
@@ -91,7 +96,7 @@ struct EsdfVoxel {
   static constexpr std::uint8_t kOnTrack = 2;   // flags: within track_radius of the vehicle's track
   std::int16_t parent[3] = {kNoParent, 0, 0};  // parent − this voxel, voxels; kNoParent: none within range
   std::uint8_t flags = 0;                      // kObstacle | kOnTrack
-  std::uint8_t mark = 0;                       // the wave epoch that last cleared, queued or expanded it (EsdfMap)
+  Epoch mark = Epoch::kNone;                   // the wave epoch that last cleared, queued or expanded it (EsdfMap)
   bool obstacle() const { return (flags & kObstacle) != 0; }
   bool onTrack() const { return (flags & kOnTrack) != 0; }
   bool hasParent() const { return parent[0] != kNoParent; }
@@ -180,6 +185,7 @@ class EsdfMap {
   // faces without a hash lookup (the lookups were most of the time).
   struct Slot {
     Block* block;
+    EsdfVoxel* voxels;  // block->data() (a block never reallocates its voxels)
     Index3 index;
     std::array<std::uint32_t, 27> neighbours;  // [(dx+1) + 3 (dy+1) + 9 (dz+1)]; kNoSlot: unallocated
     std::vector<std::uint32_t> queue = {};  // the lower wave's voxels to expand here (by block)
@@ -208,7 +214,7 @@ class EsdfMap {
 
   std::uint32_t allocate(const Index3& block);  // the block's slot, allocating it (virtual class) if new
   std::uint32_t findSlot(const Index3& block) const;
-  EsdfVoxel& voxel(std::uint32_t slot, std::uint32_t local) { return slots_[slot].block->voxels()[local]; }
+  EsdfVoxel& voxel(std::uint32_t slot, std::uint32_t local) { return slots_[slot].voxels[local]; }
   bool onBlockFace(std::uint32_t local) const;
   template <class Fn>
   void forEachNeighbour(std::uint32_t slot, std::uint32_t local, Fn&& fn);
@@ -263,13 +269,15 @@ class EsdfMap {
   bool nearest_first_ = true;  // false: one FIFO bucket (rebuild())
   bool by_block_ = true;       // the lower wave block by block (lowerByBlock; !reference_order)
   std::vector<std::uint32_t> active_;  // slots with a non-empty queue (by block)
+  std::vector<std::uint32_t> scratch_;  // one block's voxels whose class changed (process())
+  std::vector<Item> validated_;          // valid voxels beside the raised region, this wave (raiseAndSeed)
   // Per wave, three epochs in EsdfVoxel::mark: cleared (reset by this wave: dist2 is being recomputed),
   // queued (valid, offered to the lower wave by the raise; not checked again) and expanded (passed on
   // its current value; a later improvement resets the mark). Wave k of a cycle of 85 has the epochs
   // 3k − 2, 3k − 1, 3k: cleared ≡ 1, queued ≡ 2, expanded ≡ 0 (mod 3), also after the wrap. Marks left
   // from earlier waves therefore need no reset (beginWave()).
   std::uint8_t epoch_ = 0;
-  std::uint8_t cleared_mark_ = 0, queued_mark_ = 0, expanded_mark_ = 0;
+  Epoch cleared_mark_ = Epoch::kNone, queued_mark_ = Epoch::kNone, expanded_mark_ = Epoch::kNone;
 };
 
 }  // namespace sonarmap::esdf
