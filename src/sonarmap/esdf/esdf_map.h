@@ -26,11 +26,12 @@
 // own), over the 26-neighbourhood, as in FIESTA (Han et al. 2019). Voxblox instead propagates
 // distances along the grid (quasi-Euclidean, up to 8 % wrong). Incremental updates (update()) start
 // only from voxels whose class changed: a raise wave clears the voxels whose parent changed class,
-// then a lower wave re-propagates from the valid voxels around the cleared region and from the new
-// boundary. The batch mode (rebuild()) seeds every boundary voxel instead. The lower wave expands
-// block by block (each block's queue until it is empty, while the block is in the cache; rounds
-// until no block has work); EsdfConfig::reference_order keeps the plain order (nearest first by
-// squared distance incrementally, one FIFO in batch) to test against. Both end at a fixed point.
+// the cleared voxels take the best parent their valid neighbours offer (in the same pass), and a
+// lower wave re-propagates from them and from the new boundary. The batch mode (rebuild()) seeds
+// every boundary voxel instead. The lower wave expands block by block (each block's queue until it
+// is empty, while the block is in the cache; rounds until no block has work);
+// EsdfConfig::reference_order keeps the plain order (nearest first by squared distance
+// incrementally, one FIFO in batch) to test against. Both end at a fixed point.
 //
 // Not thread-safe; queries are const and may run concurrently with each other.
 #include <array>
