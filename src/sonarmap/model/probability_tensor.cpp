@@ -267,19 +267,7 @@ inline void combineStencil(float* __restrict dst, size_t level_stride, size_t ro
     float* d = dst + static_cast<size_t>(l) * level_stride;
     const float* s = src + static_cast<size_t>(l) * src_level_stride;
     for (int r = 0; r < rows; ++r, d += row_stride, s += src_row_stride) {
-      if (n == 16 || n == 8) {  // the common widths, unrolled
-        for (int j = 0; j < n; j += 8) {
-          Float8 a, b;
-          __builtin_memcpy(&a, d + j, sizeof a);
-          __builtin_memcpy(&b, s + j, sizeof b);
-          if constexpr (kMax) {
-            a = a < b ? b : a;
-          } else {
-            a = a + b;
-          }
-          __builtin_memcpy(d + j, &a, sizeof a);
-        }
-      } else if (n % 8 == 0) {  // wider stencils (many beams per σ, e.g. source B's 2048 beams)
+      if (n % 8 == 0) {  // whole 8-float lanes: the common widths 8 and 16, and wider stencils (many beams per σ)
         for (int j = 0; j < n; j += 8) {
           Float8 a, b;
           __builtin_memcpy(&a, d + j, sizeof a);
