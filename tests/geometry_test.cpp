@@ -5,6 +5,7 @@
 #include <random>
 
 #include "sonarmap/geometry/pose.h"
+#include "sonarmap/geometry/ray_box.h"
 #include "sonarmap/geometry/sonar.h"
 
 namespace sonarmap {
@@ -190,6 +191,31 @@ TEST(Sonar, DownsampledKeepsMetricBins) {
   EXPECT_NEAR(d.binSize(), 0.4, 1e-12);
   EXPECT_NEAR(d.bearings[0], 0.5 * (s.bearings[0] + s.bearings[3]), 1e-12);
   EXPECT_NO_THROW(d.validate());
+}
+
+// Hand-computed cases: the unit cube [0, 1]³ seen from outside, from inside and past it.
+TEST(RayBox, EntryDistanceAndFaceNormalOnHandComputedCases) {
+  const Vec3 lo(0, 0, 0), hi(1, 1, 1);
+  const auto front = rayBoxEntry(Vec3(-2, 0.5, 0.5), Vec3(1, 0, 0), lo, hi);  // enters the x = 0 face
+  ASSERT_TRUE(front);
+  EXPECT_DOUBLE_EQ(front->t, 2.0);
+  EXPECT_EQ(front->normal, Vec3(-1, 0, 0));
+  const auto top = rayBoxEntry(Vec3(0.5, 0.5, 3), Vec3(0, 0, -2), lo, hi);  // t in units of |d|
+  ASSERT_TRUE(top);
+  EXPECT_DOUBLE_EQ(top->t, 1.0);
+  EXPECT_EQ(top->normal, Vec3(0, 0, 1));
+  const Vec3 diagonal = Vec3(1, 1, 1).normalized();  // meets the corner region through the x face last
+  const auto corner = rayBoxEntry(Vec3(-1, -0.5, -0.25), diagonal, lo, hi);
+  ASSERT_TRUE(corner);
+  EXPECT_NEAR(corner->t, std::sqrt(3.0), 1e-12);
+  EXPECT_EQ(corner->normal, Vec3(-1, 0, 0));
+  const auto inside = rayBoxEntry(Vec3(0.5, 0.5, 0.5), Vec3(0, 1, 0), lo, hi);
+  ASSERT_TRUE(inside);
+  EXPECT_DOUBLE_EQ(inside->t, 0.0);
+  EXPECT_EQ(inside->normal, Vec3::Zero());
+  EXPECT_FALSE(rayBoxEntry(Vec3(-2, 0.5, 0.5), Vec3(-1, 0, 0), lo, hi));   // points away
+  EXPECT_FALSE(rayBoxEntry(Vec3(-2, 1.5, 0.5), Vec3(1, 0, 0), lo, hi));    // parallel, outside the y slab
+  EXPECT_FALSE(rayBoxEntry(Vec3(-2, 0.5, 0.5), Vec3(1, 2, 0).normalized(), lo, hi));  // passes beside it
 }
 
 }  // namespace

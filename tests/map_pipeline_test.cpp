@@ -16,6 +16,7 @@
 #include <set>
 #include <sys/wait.h>
 
+#include "sonarmap/geometry/ray_box.h"
 #include "sonarmap/io/dataset.h"
 #include "sonarmap/io/esdf_file.h"
 #include "sonarmap/io/map_file.h"
@@ -30,30 +31,6 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 const Vec3 kBoxLo(4.0, -0.6, 0.0), kBoxHi(5.0, 0.4, 1.0);
 
-bool hitBox(const Vec3& o, const Vec3& d, double& t_hit, Vec3& normal) {
-  double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
-  int axis = -1;
-  for (int a = 0; a < 3; ++a) {
-    if (std::abs(d[a]) < 1e-12) {
-      if (o[a] < kBoxLo[a] || o[a] > kBoxHi[a]) return false;
-      continue;
-    }
-    double near = (kBoxLo[a] - o[a]) / d[a], far = (kBoxHi[a] - o[a]) / d[a];
-    if (near > far) std::swap(near, far);
-    if (near > t0) {
-      t0 = near;
-      axis = a;
-    }
-    t1 = std::min(t1, far);
-    if (t0 > t1) return false;
-  }
-  if (axis < 0) return false;
-  t_hit = t0;
-  normal = Vec3::Zero();
-  normal[axis] = d[axis] > 0 ? -1.0 : 1.0;
-  return true;
-}
-
 // Ray/plane (z = 0) and ray/box per beam and elevation sample, Lambertian energy per range bin.
 PolarImage render(const SonarDescription& sonar, const Pose& world_from_sonar) {
   PolarImage image(sonar.range_bins, sonar.beams);
@@ -64,12 +41,12 @@ PolarImage render(const SonarDescription& sonar, const Pose& world_from_sonar) {
       const double el = -sonar.halfAperture() + sonar.elevation_aperture * (k + 0.5) / kSamples;
       const Vec3 d = world_from_sonar.rotation() * fromSpherical({1.0, sonar.bearings[static_cast<size_t>(b)], el});
       const Vec3& o = world_from_sonar.position();
-      double t = std::numeric_limits<double>::infinity(), tb;
-      Vec3 n(0, 0, 1), nb;
+      double t = std::numeric_limits<double>::infinity();
+      Vec3 n(0, 0, 1);
       if (d.z() < 0) t = -o.z() / d.z();
-      if (hitBox(o, d, tb, nb) && tb < t) {
-        t = tb;
-        n = nb;
+      if (const auto box = rayBoxEntry(o, d, kBoxLo, kBoxHi); box && box->t < t) {
+        t = box->t;
+        n = box->normal;
       }
       if (!std::isfinite(t) || t < sonar.range_min || t >= sonar.range_max) continue;
       const int bin = static_cast<int>((t - sonar.range_min) / sonar.binSize());

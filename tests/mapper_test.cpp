@@ -13,6 +13,7 @@
 
 #include "engine_fixtures.h"
 #include "sonarmap/engine/mapper.h"
+#include "sonarmap/geometry/ray_box.h"
 #include "sonarmap/integrate/multi_sensor.h"
 #include "sonarmap/map/raycast.h"
 
@@ -130,22 +131,6 @@ TEST(IntegratorSplit, ApplyOfPrepareIsIntegrateAndReportsExactlyTheChangedBlocks
   }
 }
 
-// Entry distance of the ray into the voxel's cube (slab method), or +inf if it misses.
-double rayBoxEntry(const Vec3& o, const Vec3& d, const Vec3& lo, const Vec3& hi) {
-  double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
-  for (int a = 0; a < 3; ++a) {
-    if (d[a] == 0.0) {
-      if (o[a] < lo[a] || o[a] >= hi[a]) return std::numeric_limits<double>::infinity();
-      continue;
-    }
-    double n = (lo[a] - o[a]) / d[a], f = (hi[a] - o[a]) / d[a];
-    if (n > f) std::swap(n, f);
-    t0 = std::max(t0, n);
-    t1 = std::min(t1, f);
-  }
-  return t0 <= t1 ? t0 : std::numeric_limits<double>::infinity();
-}
-
 TEST(Raycast, FirstOccupiedVoxelMatchesBruteForceRayBoxIntersection) {
   std::mt19937 rng(3);
   std::uniform_int_distribution<int> cell(-12, 12);
@@ -166,7 +151,8 @@ TEST(Raycast, FirstOccupiedVoxelMatchesBruteForceRayBoxIntersection) {
     for (const auto& c : occupied) {
       const Vec3 lo = Vec3(static_cast<double>(std::get<0>(c)), static_cast<double>(std::get<1>(c)),
                            static_cast<double>(std::get<2>(c))) * voxel;
-      const double t = rayBoxEntry(origin, dir, lo, lo + Vec3::Constant(voxel));
+      const auto entry = rayBoxEntry(origin, dir, lo, lo + Vec3::Constant(voxel));
+      const double t = entry ? entry->t : std::numeric_limits<double>::infinity();
       if (t < best) {
         best = t;
         best_voxel = c;

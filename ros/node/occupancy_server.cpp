@@ -7,7 +7,6 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
-#include <sensor_msgs/point_cloud2_iterator.h>
 #include <sstream>
 
 #include "sonarmap/io/map_file.h"
@@ -47,22 +46,10 @@ std::string trackPathBeside(const std::string& map_path) {
 }
 
 sensor_msgs::PointCloud2 sliceCloud(const std::vector<SlicePoint>& points, const std::string& frame_id, const ros::Time& stamp) {
-  sensor_msgs::PointCloud2 cloud;
-  cloud.header.frame_id = frame_id;
-  cloud.header.stamp = stamp;
-  sensor_msgs::PointCloud2Modifier modifier(cloud);
-  modifier.setPointCloud2Fields(4, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z", 1,
-                                sensor_msgs::PointField::FLOAT32, "distance", 1, sensor_msgs::PointField::FLOAT32);
-  modifier.resize(points.size());
-  cloud.height = 1;
-  cloud.width = static_cast<std::uint32_t>(points.size());
-  cloud.is_dense = true;
-  sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z"), d(cloud, "distance");
-  for (const SlicePoint& q : points) {
-    *x = q.x, *y = q.y, *z = q.z, *d = q.distance;
-    ++x, ++y, ++z, ++d;
-  }
-  return cloud;
+  std::vector<ros1::ValuedPoint> valued;
+  valued.reserve(points.size());
+  for (const SlicePoint& q : points) valued.push_back({q.x, q.y, q.z, q.distance});
+  return ros1::pointCloud(valued, "distance", frame_id, stamp);
 }
 
 }  // namespace

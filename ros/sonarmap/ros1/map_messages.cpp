@@ -59,12 +59,29 @@ const char* probabilityClassName(ProbabilityClass c) {
   return "none";
 }
 
+sensor_msgs::PointCloud2 pointCloud(const std::vector<ValuedPoint>& points, const char* value_field, const std::string& frame_id,
+                                    const ::ros::Time& stamp) {
+  sensor_msgs::PointCloud2 cloud;
+  cloud.header.frame_id = frame_id;
+  cloud.header.stamp = stamp;
+  sensor_msgs::PointCloud2Modifier modifier(cloud);
+  modifier.setPointCloud2Fields(4, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z", 1,
+                                sensor_msgs::PointField::FLOAT32, value_field, 1, sensor_msgs::PointField::FLOAT32);
+  modifier.resize(points.size());
+  cloud.height = 1;
+  cloud.width = static_cast<std::uint32_t>(points.size());
+  cloud.is_dense = true;
+  sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z"), v(cloud, value_field);
+  for (const ValuedPoint& q : points) {
+    *x = q.x, *y = q.y, *z = q.z, *v = q.value;
+    ++x, ++y, ++z, ++v;
+  }
+  return cloud;
+}
+
 sensor_msgs::PointCloud2 occupiedCloud(const map::OccupancyMap& map, const std::vector<map::Index3>* blocks,
                                        const std::string& frame_id, const ::ros::Time& stamp) {
-  struct Point {
-    float x, y, z, p;
-  };
-  std::vector<Point> points;
+  std::vector<ValuedPoint> points;
   const std::vector<map::Index3> every = blocks ? std::vector<map::Index3>{} : allBlocks(map);
   for (const map::Index3& b : blocks ? *blocks : every)
     forEachVoxelOf(map, b, [&](const map::Index3& v, const map::OccupancyVoxel& voxel) {
@@ -73,22 +90,7 @@ sensor_msgs::PointCloud2 occupiedCloud(const map::OccupancyMap& map, const std::
       points.push_back({static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z()),
                         static_cast<float>(probabilityOf(voxel.log_odds))});
     });
-  sensor_msgs::PointCloud2 cloud;
-  cloud.header.frame_id = frame_id;
-  cloud.header.stamp = stamp;
-  sensor_msgs::PointCloud2Modifier modifier(cloud);
-  modifier.setPointCloud2Fields(4, "x", 1, sensor_msgs::PointField::FLOAT32, "y", 1, sensor_msgs::PointField::FLOAT32, "z", 1,
-                                sensor_msgs::PointField::FLOAT32, "probability", 1, sensor_msgs::PointField::FLOAT32);
-  modifier.resize(points.size());
-  cloud.height = 1;
-  cloud.width = static_cast<std::uint32_t>(points.size());
-  cloud.is_dense = true;
-  sensor_msgs::PointCloud2Iterator<float> x(cloud, "x"), y(cloud, "y"), z(cloud, "z"), p(cloud, "probability");
-  for (const Point& q : points) {
-    *x = q.x, *y = q.y, *z = q.z, *p = q.p;
-    ++x, ++y, ++z, ++p;
-  }
-  return cloud;
+  return pointCloud(points, "probability", frame_id, stamp);
 }
 
 visualization_msgs::MarkerArray ClassMarkers::update(const map::OccupancyMap& map, const std::vector<map::Index3>& changed, bool full,

@@ -23,6 +23,13 @@ ProbabilityClass probabilityClass(double probability);
 // Marker namespace of a class: "p>0.95", "0.8<=p<=0.95", "0.7<p<0.8", "0.5<p<=0.7".
 const char* probabilityClassName(ProbabilityClass c);
 
+// A point with one scalar; `pointCloud` writes such points as fields x, y, z, `value_field` (float32).
+struct ValuedPoint {
+  float x, y, z, value;
+};
+sensor_msgs::PointCloud2 pointCloud(const std::vector<ValuedPoint>& points, const char* value_field, const std::string& frame_id,
+                                    const ::ros::Time& stamp);
+
 // Every occupied voxel (OccupancyMap::classify == kOccupied) of the given blocks of `map` (all blocks
 // when `blocks` is null), as points at voxel centres with fields x, y, z, probability (float32).
 sensor_msgs::PointCloud2 occupiedCloud(const map::OccupancyMap& map, const std::vector<map::Index3>* blocks,

@@ -5,35 +5,12 @@
 #include <limits>
 #include <numbers>
 
+#include "sonarmap/geometry/ray_box.h"
+
 namespace sonarmap::sim {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-
-// Slab test of a ray against an axis-aligned box; returns the entry distance and the entry face normal.
-bool hitBox(const Vec3& o, const Vec3& d, const Vec3& lo, const Vec3& hi, double& t_hit, Vec3& normal) {
-  double t0 = 0.0, t1 = std::numeric_limits<double>::infinity();
-  int axis = -1;
-  for (int a = 0; a < 3; ++a) {
-    if (std::abs(d[a]) < 1e-12) {
-      if (o[a] < lo[a] || o[a] > hi[a]) return false;
-      continue;
-    }
-    double near = (lo[a] - o[a]) / d[a], far = (hi[a] - o[a]) / d[a];
-    if (near > far) std::swap(near, far);
-    if (near > t0) {
-      t0 = near;
-      axis = a;
-    }
-    t1 = std::min(t1, far);
-    if (t0 > t1) return false;
-  }
-  if (axis < 0) return false;
-  t_hit = t0;
-  normal = Vec3::Zero();
-  normal[axis] = d[axis] > 0 ? -1.0 : 1.0;
-  return true;
-}
 
 }  // namespace
 
@@ -56,11 +33,10 @@ ExampleImage makeExampleImage() {
       double t = std::numeric_limits<double>::infinity();
       Vec3 n(0, 0, 1);
       if (d.z() < 0) t = -o.z() / d.z();  // floor plane z = 0
-      double tb;
-      Vec3 nb;
-      if (hitBox(o, d, box_lo, box_hi, tb, nb) && tb < t) {
-        t = tb;
-        n = nb;
+      // The sonar is outside the box, so an entry always has its face's normal.
+      if (const auto box = rayBoxEntry(o, d, box_lo, box_hi); box && box->t < t) {
+        t = box->t;
+        n = box->normal;
       }
       if (!std::isfinite(t) || t < ex.sonar.range_min || t >= ex.sonar.range_max) continue;
       const int bin = static_cast<int>((t - ex.sonar.range_min) / ex.sonar.binSize());
