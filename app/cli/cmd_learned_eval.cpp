@@ -44,6 +44,11 @@ struct EvalCommand {
   // The mapper's return detector (image/detection.h) at these threshold_sigmas, with the default
   // pooling; the default itself is always included.
   std::vector<double> detector_sigmas{3.0, 3.5, 4.0, 5.0, 6.0};
+  // The leave-one-frame-out grid of the detector's optional steps (both envelopes are always tried).
+  std::vector<double> lofo_sigmas{3.0, 4.0};
+  std::vector<double> lofo_onset_fractions{0.0, 0.5, 0.6, 0.7, 0.8, 0.9};
+  std::vector<int> lofo_gap_rows{0, 2};
+  std::vector<int> lofo_min_pixels{0, 4, 8, 16};
 };
 
 // The return mask of `sonarmap map`'s front end at the image's own resolution (sonarmap detect).
@@ -110,6 +115,106 @@ std::vector<Frame> loadDidsonTest(const std::string& dir) {
   return frames;
 }
 
+// One setting of the noise-floor detector's optional steps (image/detection.h step 6, envelope).
+struct EchoSetting {
+  double sigmas;
+  bool farther_bands;
+  double onset_fraction;
+  int gap_rows;
+  int min_pixels;
+};
+
+std::string describe(const EchoSetting& e) {
+  std::ostringstream o;
+  o << "k " << e.sigmas << ", envelope " << (e.farther_bands ? "both ways" : "outward") << ", onset " << e.onset_fraction
+    << ", gap " << e.gap_rows << ", min pixels " << e.min_pixels;
+  return o.str();
+}
+
+PreprocessConfig preprocessFor(const EchoSetting& e) {
+  PreprocessConfig pre;
+  pre.detection.detector = DetectorKind::kNoiseFloor;
+  pre.detection.threshold_sigmas = e.sigmas;
+  pre.detection.envelope_from_farther_bands = e.farther_bands;
+  pre.detection.echo_onset_fraction = e.onset_fraction;
+  pre.detection.echo_gap_rows = e.gap_rows;
+  pre.detection.min_echo_pixels = e.min_pixels;
+  return pre;
+}
+
+// Leave-one-frame-out choice of the detector's optional steps: for each frame, the setting of the grid
+// with the largest (detected − early) rate on the OTHER frames is scored on it. The grid is ordered
+// from the simplest setting on and ties keep the earlier one (fewer steps switched on).
+nlohmann::json echoDetectorLeaveOneOut(const std::vector<Frame>& frames, const EvalCommand& c, std::ostream& md) {
+  std::vector<EchoSetting> grid;
+  for (double k : c.lofo_sigmas)
+    for (bool farther : {true, false})
+      for (double f : c.lofo_onset_fractions)
+        for (int gap : c.lofo_gap_rows)
+          for (int n : c.lofo_min_pixels) {
+            if (f == 0.0 && gap != c.lofo_gap_rows.front()) continue;  // the gap matters only with the onset step
+            grid.push_back({k, farther, f, gap, n});
+          }
+  // score[g][i]: setting g on frame i.
+  std::vector<std::vector<eval::FirstReturnScore>> score(grid.size());
+  for (size_t g = 0; g < grid.size(); ++g) {
+    const PreprocessConfig pre = preprocessFor(grid[g]);
+    for (const auto& f : frames) score[g].push_back(eval::scoreFirstReturns(detectorMask(f.image, pre), 1e-9, f.first_return, c.tolerance));
+  }
+  auto objective = [](const eval::FirstReturnScore& s) { return s.detectionRate() - s.earlyRate(); };
+  auto trainingScore = [&](size_t g, size_t left_out) {
+    eval::FirstReturnScore t;
+    for (size_t i = 0; i < frames.size(); ++i)
+      if (i != left_out) t += score[g][i];
+    return t;
+  };
+  nlohmann::json out;
+  md << "Return detector's optional steps chosen leave-one-frame-out (grid: threshold_sigmas × envelope × "
+        "echo_onset_fraction × echo_gap_rows × min_echo_pixels, "
+     << grid.size()
+     << " settings; chosen by detected − early on the other frames):\n\n"
+     << "| left out | annotated beams | chosen on the others | others: detected / early | left out: detected / early / missed |\n"
+     << "|---|---|---|---|---|\n";
+  eval::FirstReturnScore held;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    size_t best = 0;
+    for (size_t g = 1; g < grid.size(); ++g)
+      if (objective(trainingScore(g, i)) > objective(trainingScore(best, i))) best = g;
+    const eval::FirstReturnScore train = trainingScore(best, i), s = score[best][i];
+    held += s;
+    md << "| " << fs::path(frames[i].raw_path).filename().string() << " | " << s.annotated_beams << " | " << describe(grid[best])
+       << " | " << pct(train.detectionRate()) << " / " << pct(train.earlyRate()) << " | " << s.detected << " / " << s.early
+       << " / " << s.missed << " |\n";
+    out["folds"].push_back({{"left_out", frames[i].raw_path},
+                            {"chosen", {{"threshold_sigmas", grid[best].sigmas},
+                                        {"envelope_from_farther_bands", grid[best].farther_bands},
+                                        {"echo_onset_fraction", grid[best].onset_fraction},
+                                        {"echo_gap_rows", grid[best].gap_rows},
+                                        {"min_echo_pixels", grid[best].min_pixels}}},
+                            {"training", scoreJson(train)},
+                            {"left_out_score", scoreJson(s)}});
+  }
+  md << "\nLeft-out frames pooled: " << held.detected << " of " << held.annotated_beams << " beams detected ("
+     << pct(held.detectionRate()) << "), " << held.early << " early (" << pct(held.earlyRate()) << "), " << held.missed
+     << " missed.\n\n";
+  out["held_out"] = scoreJson(held);
+  // Every frame, the best five settings of the grid (an in-sample view, for comparison only).
+  std::vector<size_t> order(grid.size());
+  for (size_t g = 0; g < grid.size(); ++g) order[g] = g;
+  auto all = [&](size_t g) { return trainingScore(g, frames.size()); };
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return objective(all(a)) > objective(all(b)); });
+  md << "In-sample (every frame, not a held-out figure), the best settings of the grid:\n\n"
+     << "| setting | detected | early | missed | pixel false-alarm rate in front |\n|---|---|---|---|---|\n";
+  for (size_t n = 0; n < std::min<size_t>(5, order.size()); ++n) {
+    const eval::FirstReturnScore t = all(order[n]);
+    md << "| " << describe(grid[order[n]]) << " | " << pct(t.detectionRate()) << " | " << pct(t.earlyRate()) << " | "
+       << pct(static_cast<double>(t.missed) / static_cast<double>(std::max(t.annotated_beams, 1L))) << " | "
+       << pct2(t.pixelFalseAlarmRate()) << " |\n";
+  }
+  md << "\n";
+  return out;
+}
+
 nlohmann::json evalDidson(const EvalCommand& c, std::ostream& md) {
   const std::string& dir = c.didson_dir;
   const auto background = io::listPngFiles(dir + "/background");
@@ -169,6 +274,8 @@ nlohmann::json evalDidson(const EvalCommand& c, std::ostream& md) {
     out["detector"].push_back({{"threshold_sigmas", k}, {"score", scoreJson(total)}});
   }
   md << "\n";
+
+  out["echo_detector_lofo"] = echoDetectorLeaveOneOut(frames, c, md);
 
   for (const auto& cell_spec : c.cells) {
     model::CellGrid grid{first.image.rows(), first.image.cols(), 1, 1};
@@ -347,6 +454,11 @@ const bool registered = registerCommand(
       sub.add_option("--aris-thresholds", c->aris_thresholds, "ARIS flooring thresholds")->capture_default_str();
       sub.add_option("--detector-sigmas", c->detector_sigmas, "threshold_sigmas of the return detector to evaluate besides the default")
           ->capture_default_str();
+      sub.add_option("--lofo-sigmas", c->lofo_sigmas, "Leave-one-frame-out grid: threshold_sigmas")->capture_default_str();
+      sub.add_option("--lofo-onset-fractions", c->lofo_onset_fractions, "Leave-one-frame-out grid: echo_onset_fraction")
+          ->capture_default_str();
+      sub.add_option("--lofo-gap-rows", c->lofo_gap_rows, "Leave-one-frame-out grid: echo_gap_rows")->capture_default_str();
+      sub.add_option("--lofo-min-pixels", c->lofo_min_pixels, "Leave-one-frame-out grid: min_echo_pixels")->capture_default_str();
       return [c] { return run(*c); };
     });
 

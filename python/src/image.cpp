@@ -26,6 +26,12 @@ bounded log-slope; or source A's raw floor.)doc")
       .def_readwrite("band_rows", &DetectionConfig::band_rows, "NOISE_FLOOR: rows per range band")
       .def_readwrite("max_band_ratio", &DetectionConfig::max_band_ratio, "NOISE_FLOOR: largest threshold ratio of adjacent bands")
       .def_readwrite("min_neighbours", &DetectionConfig::min_neighbours, "candidates among the 8 neighbours a return needs (0 = off)")
+      .def_readwrite("envelope_from_farther_bands", &DetectionConfig::envelope_from_farther_bands,
+                     "NOISE_FLOOR: farther bands bound a band's threshold too (false: only nearer ones)")
+      .def_readwrite("echo_onset_fraction", &DetectionConfig::echo_onset_fraction,
+                     "NOISE_FLOOR: fraction of an echo's peak excess at which it starts (0 = off)")
+      .def_readwrite("echo_gap_rows", &DetectionConfig::echo_gap_rows, "NOISE_FLOOR: largest gap inside one echo along a beam")
+      .def_readwrite("min_echo_pixels", &DetectionConfig::min_echo_pixels, "NOISE_FLOOR: smallest 8-connected group of returns kept (0 = off)")
       .def("validate", &DetectionConfig::validate, "Raises ValueError naming the field.");
 
   py::class_<PreprocessConfig>(m, "PreprocessConfig", R"doc(Image preprocessing: k × k pooling of the intensities

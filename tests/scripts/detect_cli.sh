@@ -25,6 +25,13 @@ nf_kept=$(echo "$nf" | sed -E 's/.*: ([0-9]+) of.*/\1/')
 # The raw floor of 30 keeps nearly every pixel of a 16-bit image (noise ~2000); the noise floor a few %.
 [ "$raw_kept" -gt 95000 ] || fail "raw floor kept only $raw_kept pixels of the 16-bit image"
 [ "$nf_kept" -gt 0 ] && [ "$nf_kept" -lt 10000 ] || fail "noise floor kept $nf_kept pixels"
+# The DIDSON first-return steps (configs/didson_first_return.yaml) only remove returns of the default's
+# mask: a higher k, an envelope over fewer bands (thresholds >=), then steps that clear pixels.
+"$SONARMAP" config --check "$2/configs/didson_first_return.yaml" >/dev/null || fail "configs/didson_first_return.yaml is not valid"
+dd=$("$SONARMAP" detect "$IMG" --sonar "$WORK/b/dataset.yaml" --sensor horizontal -c "$2/configs/didson_first_return.yaml" \
+  -o "$WORK/dd.png") || fail "detect (didson_first_return) failed"
+dd_kept=$(echo "$dd" | sed -E 's/.*: ([0-9]+) of.*/\1/')
+[ "$dd_kept" -gt 0 ] && [ "$dd_kept" -le "$nf_kept" ] || fail "didson_first_return kept $dd_kept pixels, the default $nf_kept"
 python3 - "$WORK/nf.png" <<'PY' || fail "mask values"
 import struct, sys, zlib
 d = open(sys.argv[1], 'rb').read()

@@ -33,6 +33,10 @@ void DetectionConfig::validate() const {
   if (!std::isfinite(max_band_ratio) || max_band_ratio < 1.0)
     throw std::invalid_argument("detection.max_band_ratio: must be >= 1");
   if (min_neighbours < 0 || min_neighbours > 8) throw std::invalid_argument("detection.min_neighbours: must be in [0, 8]");
+  if (!std::isfinite(echo_onset_fraction) || echo_onset_fraction < 0.0 || echo_onset_fraction > 1.0)
+    throw std::invalid_argument("detection.echo_onset_fraction: must be in [0, 1]");
+  if (echo_gap_rows < 0) throw std::invalid_argument("detection.echo_gap_rows: must be >= 0");
+  if (min_echo_pixels < 0) throw std::invalid_argument("detection.min_echo_pixels: must be >= 0");
 }
 
 namespace {
@@ -126,6 +130,70 @@ class BandOrderStatistics {
 
 constexpr double kZ90 = 1.2815515655446004;  // 90th percentile of the standard normal
 
+// Clears the 8-connected groups of set pixels with fewer than `min_pixels` pixels (flood fill with an
+// explicit stack; each pixel is pushed once).
+void dropSmallGroups(std::vector<unsigned char>& mask, int rows, int cols, int min_pixels) {
+  std::vector<unsigned char> seen(mask.size(), 0);
+  std::vector<size_t> stack, group;
+  for (size_t start = 0; start < mask.size(); ++start) {
+    if (!mask[start] || seen[start]) continue;
+    group.clear();
+    stack.assign(1, start);
+    seen[start] = 1;
+    while (!stack.empty()) {
+      const size_t i = stack.back();
+      stack.pop_back();
+      group.push_back(i);
+      const int r = static_cast<int>(i / static_cast<size_t>(cols)), c = static_cast<int>(i % static_cast<size_t>(cols));
+      for (int dr = -1; dr <= 1; ++dr)
+        for (int dc = -1; dc <= 1; ++dc) {
+          const int rr = r + dr, cc = c + dc;
+          if (rr < 0 || rr >= rows || cc < 0 || cc >= cols) continue;
+          const size_t j = static_cast<size_t>(rr) * static_cast<size_t>(cols) + static_cast<size_t>(cc);
+          if (mask[j] && !seen[j]) {
+            seen[j] = 1;
+            stack.push_back(j);
+          }
+        }
+    }
+    if (group.size() < static_cast<size_t>(min_pixels))
+      for (const size_t i : group) mask[i] = 0;
+  }
+}
+
+// Step 6's onset trim, beam by beam: an echo is a run of returns whose gaps are ≤ echo_gap_rows; the
+// returns before its first one with excess (v − m_row) ≥ f × the echo's largest excess are cleared.
+void trimEchoOnsets(const PolarImage& image, const std::vector<double>& row_location, const DetectionConfig& config,
+                    std::vector<unsigned char>& mask) {
+  const int rows = image.rows(), cols = image.cols();
+  auto at = [&](int r, int c) { return static_cast<size_t>(r) * static_cast<size_t>(cols) + static_cast<size_t>(c); };
+  auto excess = [&](int r, int c) { return static_cast<double>(image.at(r, c)) - row_location[static_cast<size_t>(r)]; };
+  for (int c = 0; c < cols; ++c) {
+    int r = 0;
+    while (r < rows) {
+      if (!mask[at(r, c)]) {
+        ++r;
+        continue;
+      }
+      // The echo: from r to its last return `last`, no gap longer than echo_gap_rows.
+      int last = r;
+      double peak = excess(r, c);
+      for (int q = r + 1; q < rows && q - last <= config.echo_gap_rows + 1; ++q)
+        if (mask[at(q, c)]) {
+          last = q;
+          peak = std::max(peak, excess(q, c));
+        }
+      const double onset = config.echo_onset_fraction * peak;
+      for (int q = r; q <= last; ++q) {
+        if (!mask[at(q, c)]) continue;
+        if (excess(q, c) >= onset) break;
+        mask[at(q, c)] = 0;
+      }
+      r = last + 1;
+    }
+  }
+}
+
 }  // namespace
 
 NoiseProfile estimateNoiseProfile(const PolarImage& image, const DetectionConfig& config) {
@@ -157,27 +225,33 @@ NoiseProfile estimateNoiseProfile(const PolarImage& image, const DetectionConfig
     out.band_threshold.push_back(m + config.threshold_sigmas * s);
   }
   // Lower envelope of bounded log-slope: two passes (forward, backward) of T_b ← min(T_b, g·T_b±1)
-  // give exactly min over b' of T_b' · g^|b − b'|.
+  // give exactly min over b' of T_b' · g^|b − b'|; the forward pass alone gives the min over b' ≤ b.
   std::vector<double> t = out.band_threshold;
   const double g = config.max_band_ratio;
   for (int b = 1; b < bands; ++b) t[static_cast<size_t>(b)] = std::min(t[static_cast<size_t>(b)], g * t[static_cast<size_t>(b - 1)]);
-  for (int b = bands - 2; b >= 0; --b) t[static_cast<size_t>(b)] = std::min(t[static_cast<size_t>(b)], g * t[static_cast<size_t>(b + 1)]);
+  if (config.envelope_from_farther_bands)
+    for (int b = bands - 2; b >= 0; --b) t[static_cast<size_t>(b)] = std::min(t[static_cast<size_t>(b)], g * t[static_cast<size_t>(b + 1)]);
   // Per row: linear between band centres, constant beyond the outer centres.
-  out.row_threshold.resize(static_cast<size_t>(rows));
   auto centre = [&](int b) {
     const int r0 = b * config.band_rows, r1 = std::min(rows, r0 + config.band_rows);
     return 0.5 * (r0 + r1 - 1);
   };
-  for (int r = 0; r < rows; ++r) {
-    const int b = std::min(r / config.band_rows, bands - 1);
-    const int other = static_cast<double>(r) < centre(b) ? b - 1 : b + 1;
-    double v = t[static_cast<size_t>(b)];
-    if (other >= 0 && other < bands) {
-      const double w = std::abs(r - centre(b)) / std::abs(centre(other) - centre(b));
-      v += w * (t[static_cast<size_t>(other)] - v);
+  auto perRow = [&](const std::vector<double>& band) {
+    std::vector<double> row(static_cast<size_t>(rows));
+    for (int r = 0; r < rows; ++r) {
+      const int b = std::min(r / config.band_rows, bands - 1);
+      const int other = static_cast<double>(r) < centre(b) ? b - 1 : b + 1;
+      double v = band[static_cast<size_t>(b)];
+      if (other >= 0 && other < bands) {
+        const double w = std::abs(r - centre(b)) / std::abs(centre(other) - centre(b));
+        v += w * (band[static_cast<size_t>(other)] - v);
+      }
+      row[static_cast<size_t>(r)] = v;
     }
-    out.row_threshold[static_cast<size_t>(r)] = v;
-  }
+    return row;
+  };
+  out.row_threshold = perRow(t);
+  out.row_location = perRow(out.band_location);
   return out;
 }
 
@@ -200,19 +274,22 @@ PolarImage detectReturns(const PolarImage& image, const DetectionConfig& config)
   auto is = [&](int r, int c) {
     return r >= 0 && r < rows && c >= 0 && c < cols && candidate[static_cast<size_t>(r) * static_cast<size_t>(cols) + static_cast<size_t>(c)];
   };
-  for (int r = 0; r < rows; ++r) {
-    float* row = out.rowData(r);
+  std::vector<unsigned char> keep(candidate.size(), 0);
+  for (int r = 0; r < rows; ++r)
     for (int c = 0; c < cols; ++c) {
-      bool keep = is(r, c);
-      if (keep && config.min_neighbours > 0) {
+      bool k = is(r, c);
+      if (k && config.min_neighbours > 0) {
         int n = 0;
         for (int dr = -1; dr <= 1; ++dr)
           for (int dc = -1; dc <= 1; ++dc) n += (dr != 0 || dc != 0) && is(r + dr, c + dc);
-        keep = n >= config.min_neighbours;
+        k = n >= config.min_neighbours;
       }
-      if (!keep) row[c] = 0.0f;
+      keep[static_cast<size_t>(r) * static_cast<size_t>(cols) + static_cast<size_t>(c)] = k;
     }
-  }
+  if (config.min_echo_pixels > 1) dropSmallGroups(keep, rows, cols, config.min_echo_pixels);
+  if (config.echo_onset_fraction > 0.0) trimEchoOnsets(image, profile.row_location, config, keep);
+  for (size_t i = 0; i < keep.size(); ++i)
+    if (!keep[i]) out.data()[i] = 0.0f;
   return out;
 }
 

@@ -26,6 +26,13 @@
 //      `min_neighbours` of its 8 neighbours are candidates too (binary integration; 0 switches it
 //      off). For noise with per-pixel probability p this cuts false alarms to ≈ 8p² (p = 1e-3:
 //      8e-6), while a pixel of an extended echo detected with probability q keeps ≈ q·(1 − (1−q)^8).
+//   6. Optional, off by default (docs/detection.md §9): returns in 8-connected groups of fewer than
+//      `min_echo_pixels` pixels are dropped (an echo of a surface spans several beams and bins, a
+//      noise or clutter speck a few pixels), and the leading edge of each echo is trimmed: along a
+//      beam, an echo is a run of returns whose gaps are at most `echo_gap_rows` rows; its returns
+//      before the first one whose excess over the noise location (v − m) reaches
+//      `echo_onset_fraction` × the echo's peak excess are dropped (constant-fraction timing: the
+//      first return is placed on the echo's core, not on its rising edge, at any gain or bit depth).
 // The raw flooring of source A (ch. 4.1: intensity ≥ floor_threshold, raw units) stays available.
 //
 // The output keeps the intensity of every detected pixel and 0 elsewhere, so "non-zero = return"
@@ -71,6 +78,22 @@ struct DetectionConfig {
   double max_band_ratio = 1.1;
   // Candidates among the 8 neighbours a return needs (step 5); 0 = no spatial test.
   int min_neighbours = 1;
+  // Step 3's envelope in both directions (true, the default: T'_b = min over every b' of
+  // T_b'·g^|b−b'|) or outward only (false: min over b' ≤ b, so thresholds may fall freely with range
+  // but rise by at most g per band). Outward only keeps a near field noisier than the far range at
+  // its own threshold (DIDSON's near-field clutter: docs/detection.md §9); a band filled with returns
+  // is still bounded by the nearer noise bands, though no longer by farther ones.
+  bool envelope_from_farther_bands = true;
+  // Step 6, 0 = off (the default): the fraction of an echo's peak excess over the noise location at
+  // which the echo starts (0.8 chosen leave-one-frame-out on the annotated DIDSON frames, §9). A ratio
+  // of intensities above the noise location: independent of gain, offset and bit depth.
+  double echo_onset_fraction = 0.0;
+  // Step 6: largest gap, in rows of non-returns, inside one echo along a beam (speckle leaves holes
+  // in an echo; 2 pooled rows bridge the holes of the DIDSON hull echo, §9).
+  int echo_gap_rows = 2;
+  // Step 6: smallest 8-connected group of returns kept, in pixels of the detector's image; 0 or 1 =
+  // off (the default). 8 chosen on the DIDSON frames (§9).
+  int min_echo_pixels = 0;
 
   void validate() const;  // throws std::invalid_argument naming the field ("detection.…")
 };
@@ -79,6 +102,7 @@ struct DetectionConfig {
 struct NoiseProfile {
   std::vector<double> band_location, band_scale, band_threshold;  // per band, before the envelope
   std::vector<double> row_threshold;                               // per row, after the envelope
+  std::vector<double> row_location;                                // per row, band_location interpolated alike
 };
 
 NoiseProfile estimateNoiseProfile(const PolarImage& image, const DetectionConfig& config);

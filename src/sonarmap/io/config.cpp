@@ -45,6 +45,13 @@ std::vector<Field> preprocessFields(const PreprocessConfig& p) {
        "noise_floor: largest threshold ratio between adjacent bands (lower envelope: returns filling a band are not noise)"},
       {"min_neighbours", p.detection.min_neighbours,
        "noise_floor: of its 8 neighbours, how many must also exceed the threshold (noise spikes are isolated, echoes extended)"},
+      {"envelope_from_farther_bands", p.detection.envelope_from_farther_bands,
+       "noise_floor: true: farther bands bound a band's threshold too (envelope both ways); false: only nearer ones (a noisier near field keeps its threshold)"},
+      {"echo_onset_fraction", p.detection.echo_onset_fraction,
+       "noise_floor: an echo along a beam starts where its excess over the noise reaches this fraction of its peak (its rising edge is dropped); 0 = off"},
+      {"echo_gap_rows", p.detection.echo_gap_rows, "noise_floor: largest gap (rows after pooling) inside one echo along a beam, for echo_onset_fraction"},
+      {"min_echo_pixels", p.detection.min_echo_pixels,
+       "noise_floor: smallest 8-connected group of returns kept (pixels after pooling); 0 = off"},
       {"floor_threshold", p.detection.floor_threshold,
        "floor: intensities below it are not returns (raw units: depends on the bit depth and gain)"},
   };
@@ -229,6 +236,10 @@ PreprocessConfig parsePreprocess(const YAML::Node& n, const std::string& ctx, Pr
   p.detection.band_rows = readInt(n, "band_rows", ctx, p.detection.band_rows);
   p.detection.max_band_ratio = readDouble(n, "max_band_ratio", ctx, p.detection.max_band_ratio);
   p.detection.min_neighbours = readInt(n, "min_neighbours", ctx, p.detection.min_neighbours);
+  p.detection.envelope_from_farther_bands = readBool(n, "envelope_from_farther_bands", ctx, p.detection.envelope_from_farther_bands);
+  p.detection.echo_onset_fraction = readDouble(n, "echo_onset_fraction", ctx, p.detection.echo_onset_fraction);
+  p.detection.echo_gap_rows = readInt(n, "echo_gap_rows", ctx, p.detection.echo_gap_rows);
+  p.detection.min_echo_pixels = readInt(n, "min_echo_pixels", ctx, p.detection.min_echo_pixels);
   p.detection.floor_threshold = readDouble(n, "floor_threshold", ctx, p.detection.floor_threshold);
   return p;
 }
