@@ -5,12 +5,14 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <array>
 #include <filesystem>
 #include <map>
 #include <string>
 #include <tuple>
 
 #include "sonarmap/esdf/esdf_map.h"
+#include "sonarmap/io/colormap.h"
 #include "sonarmap/io/esdf_file.h"
 
 namespace sonarmap {
@@ -73,6 +75,56 @@ TEST(EsdfFile, RoundTripKeepsEveryVoxelAndTheBackgroundIsTheUnknownClassExtreme)
     // A deep voxel of the unknown block: the same value as the background.
     EXPECT_EQ(e.distance(Index3(15, 4, 6)), e.unallocatedDistance());
   }
+}
+
+// The slice's colours, on a field whose distances are known by construction: a wall x ≥ 2 m of
+// occupied voxels in free space (outside the blocks too: unknown is free here), so along x the distance is (wall − x) outside it and negative inside.
+TEST(EsdfFile, SliceColoursReachFullRedAtTheNegativeCapAndFullBlueAtMaxDistance) {
+  map::OccupancyMapConfig mc;
+  mc.voxel_size = 0.25;
+  mc.block_size = 8;
+  map::OccupancyMap m(mc);
+  for (int z = 0; z < 8; ++z)
+    for (int y = 0; y < 8; ++y)
+      for (int x = -16; x < 16; ++x) m.layer().allocateVoxel(Index3(x, y, z)) = {x >= 8 ? 4.0f : -4.0f, 3u};
+  esdf::EsdfConfig cfg;
+  cfg.max_distance = 1.5;
+  cfg.max_negative_distance = 0.5;
+  cfg.unknown_is_occupied = false;  // the box's outside would otherwise be an obstacle 2 voxels away
+  esdf::EsdfMap e(m, cfg);
+  e.rebuild();
+  const io::EsdfSliceImage image = io::esdfSliceImage(e, 1.0);
+  ASSERT_EQ(image.cols, 32);
+  ASSERT_EQ(image.rows, 8);
+  using C = std::array<std::uint8_t, 3>;
+  const auto pixel = [&](int x) {  // column of voxel x (the box starts at x = −16), a middle row
+    const size_t i = 3 * (static_cast<size_t>(4) * 32 + static_cast<size_t>(x + 16));
+    return C{image.rgb[i], image.rgb[i + 1], image.rgb[i + 2]};
+  };
+  // Deep inside the wall (x = 12: ≥ 0.75 m from free space on every side): the full red, as at
+  // divergingColour's limit.
+  EXPECT_EQ(pixel(12), io::divergingColour(1.0, 1.0));
+  EXPECT_EQ(pixel(12), (C{255, 38, 25}));
+  // Far in free space (≥ 1.5 m away): the full blue.
+  EXPECT_EQ(pixel(-14), io::divergingColour(-1.0, 1.0));
+  // Between: each side on its own scale (the wall's first voxel by the 0.5 m cap, a voxel 1 m out by
+  // the 1.5 m range); one scale for both would leave the inside pale.
+  const double inside = -e.distance(Index3(8, 4, 4)), outside = e.distance(Index3(4, 4, 4));
+  EXPECT_EQ(pixel(8), io::divergingColour(inside / 0.5, 1.0));
+  EXPECT_EQ(pixel(4), io::divergingColour(-outside / 1.5, 1.0));
+  EXPECT_GT(inside, 0.0);
+  EXPECT_GT(outside, 0.5);
+  // A slice outside the field names the height.
+  EXPECT_THROW(
+      {
+        try {
+          io::esdfSliceImage(e, 50.0);
+        } catch (const std::runtime_error& err) {
+          EXPECT_NE(std::string(err.what()).find("--slice-z 50"), std::string::npos) << err.what();
+          throw;
+        }
+      },
+      std::runtime_error);
 }
 
 }  // namespace

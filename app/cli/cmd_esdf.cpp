@@ -41,7 +41,7 @@ const bool registered = registerCommand(
       sub.add_option("map", c->map, "Map file (map.vdb of `sonarmap map`)")->required();
       sub.add_option("-o,--output", c->output, "ESDF file to write (.vdb, grid 'distance', signed metres)")->required();
       sub.add_option("--slice-z", c->slice_z, "Height (m) of a horizontal slice for --png")->each([c](const std::string&) { c->has_slice = true; });
-      sub.add_option("--png", c->png, "Writes the slice colour-mapped by distance (blue: clearance, red: inside obstacles)");
+      sub.add_option("--png", c->png, "Writes the slice colour-mapped by distance: white at 0, blue with clearance (full at esdf.max_distance_m), red inside obstacles (full at esdf.max_negative_distance_m)");
       c->esdf.add(sub, true);
       return [c] { return run(*c); };
     });

@@ -103,27 +103,43 @@ EsdfFileContents loadEsdf(const std::string& path) {
   return out;
 }
 
-std::pair<int, int> writeEsdfSlicePng(const esdf::EsdfMap& esdf, double z, const std::string& path) {
+EsdfSliceImage esdfSliceImage(const esdf::EsdfMap& esdf, double z) {
   const auto& layer = esdf.layer();
   const AlignedBox box = layer.allocatedBox();
   if (box.empty() || z < box.min.z() || z >= box.max.z()) {
     std::ostringstream o;
-    o << path << ": --slice-z " << z << " m lies outside the ESDF";
+    o << "--slice-z " << z << " m lies outside the ESDF";
     if (!box.empty()) o << " (z from " << box.min.z() << " to " << box.max.z() << " m)";
     throw std::runtime_error(o.str());
   }
   const map::Index3 lo = layer.pointToVoxel(box.min), hi = layer.pointToVoxel(box.max - Vec3::Constant(1e-9));
   const std::int64_t vz = layer.pointToVoxel(Vec3(0, 0, z)).z();
-  const int cols = static_cast<int>(hi.x() - lo.x() + 1), rows = static_cast<int>(hi.y() - lo.y() + 1);
-  std::vector<std::uint8_t> rgb(static_cast<size_t>(rows) * static_cast<size_t>(cols) * 3);
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) {
+  const double clearance_scale = esdf.config().max_distance;
+  const double obstacle_scale = std::min(esdf.config().max_negative_distance, esdf.config().max_distance);
+  EsdfSliceImage image;
+  image.cols = static_cast<int>(hi.x() - lo.x() + 1);
+  image.rows = static_cast<int>(hi.y() - lo.y() + 1);
+  image.rgb.resize(static_cast<size_t>(image.rows) * static_cast<size_t>(image.cols) * 3);
+  for (int r = 0; r < image.rows; ++r)
+    for (int c = 0; c < image.cols; ++c) {
       const double d = esdf.distance(map::Index3(lo.x() + c, hi.y() - r, vz));
-      const auto px = divergingColour(-d, esdf.config().max_distance);
-      std::copy(px.begin(), px.end(), rgb.begin() + 3 * (static_cast<size_t>(r) * static_cast<size_t>(cols) + static_cast<size_t>(c)));
+      // divergingColour: positive → red, negative → blue, each full at ±1.
+      const auto px = divergingColour(d < 0 ? -d / obstacle_scale : -d / clearance_scale, 1.0);
+      std::copy(px.begin(), px.end(),
+                image.rgb.begin() + 3 * (static_cast<size_t>(r) * static_cast<size_t>(image.cols) + static_cast<size_t>(c)));
     }
-  writeRgbPng(path, rows, cols, rgb);
-  return {cols, rows};
+  return image;
+}
+
+std::pair<int, int> writeEsdfSlicePng(const esdf::EsdfMap& esdf, double z, const std::string& path) {
+  EsdfSliceImage image;
+  try {
+    image = esdfSliceImage(esdf, z);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(path + ": " + e.what());
+  }
+  writeRgbPng(path, image.rows, image.cols, image.rgb);
+  return {image.cols, image.rows};
 }
 
 void writeTrackCsv(const std::vector<Vec3>& track, const std::string& path) {

@@ -5,6 +5,7 @@
 // or −max_negative_distance when unknown space is an obstacle: the value of deep unknown voxels inside
 // the blocks too, so a reader sees one value for all unknown space beyond the computed range); and a colour-mapped horizontal slice as PNG. A track file (`track.csv`, x,y,z
 // per line, written by `sonarmap map` next to the map) gives the vehicle's track.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -30,9 +31,16 @@ struct EsdfFileContents {
 EsdfFileContents loadEsdf(const std::string& path);
 
 // The slice z = `z` (m) over the allocated blocks' x–y box: one pixel per voxel, row 0 at the largest
-// y (north up), colour = divergingColour(−distance, max_distance): white at 0, blue with growing
-// clearance, red inside obstacles. Returns the pixel size (cols, rows). Throws if the slice misses the
-// ESDF.
+// y (north up), 8-bit RGB. White at distance 0; blue with growing clearance, full at max_distance;
+// red inside obstacles, full at the field's negative cap min(max_negative_distance, max_distance).
+// Each side has its own scale because the negative side is capped (0.5 m against 5 m by default):
+// one scale would leave every obstacle a pale pink. Throws if the slice misses the ESDF.
+struct EsdfSliceImage {
+  int cols = 0, rows = 0;
+  std::vector<std::uint8_t> rgb;  // rows × cols × 3
+};
+EsdfSliceImage esdfSliceImage(const esdf::EsdfMap& esdf, double z);
+// esdfSliceImage written as a PNG (`path` names the file in the error); returns (cols, rows).
 std::pair<int, int> writeEsdfSlicePng(const esdf::EsdfMap& esdf, double z, const std::string& path);
 
 // The vehicle track: "x,y,z" header, one position per line (m, world frame).
