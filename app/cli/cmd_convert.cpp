@@ -1,5 +1,5 @@
-// sonarmap convert: a sonar recording (Oculus .raw, ARIS .aris, DIDSON PNG+JSON folder) to a
-// SPEC §8 dataset directory; a ROS bag (when built with ROS 1) through bag_input.h.
+// sonarmap convert: a sonar recording (Oculus .raw, ARIS .aris, DIDSON PNG+JSON folder, Cartesian fan
+// images) to a SPEC §8 dataset directory; a ROS bag (when built with ROS 1) through bag_input.h.
 #include <iostream>
 
 #include "bag_input.h"
@@ -35,10 +35,10 @@ int run(ConvertCommand& c) {
 }
 
 const bool registered = registerCommand(
-    "convert", "Convert a sonar recording (Oculus .raw, ARIS .aris, DIDSON folder, ROS bag) to a dataset directory",
+    "convert", "Convert a sonar recording (Oculus .raw, ARIS .aris, DIDSON folder, Cartesian fan images, ROS bag) to a dataset directory",
     [](CLI::App& sub) -> std::function<int()> {
       auto c = std::make_shared<ConvertCommand>();
-      sub.add_option("input", c->input, "Recording: Oculus .raw stream, ARIS .aris file, DIDSON PNG+JSON folder, or ROS 1 .bag")->required();
+      sub.add_option("input", c->input, "Recording: Oculus .raw stream, ARIS .aris file, DIDSON PNG+JSON folder, a folder of Cartesian fan images with a fan.yaml (docs/formats.md), or ROS 1 .bag")->required();
       sub.add_option("-o,--output", c->output, "Dataset directory to write")->required();
       sub.add_option("--poses", c->options.poses_path, "Vehicle poses CSV (t,x,y,z,qw,qx,qy,qz or t,x,y,z,roll,pitch,yaw) to copy");
       sub.add_option("--sensor-id", c->options.sensor_id, "Sensor id in dataset.yaml (default: the format name)");

@@ -8,6 +8,7 @@
 
 #include "sonarmap/io/aris_reader.h"
 #include "sonarmap/io/didson_reader.h"
+#include "sonarmap/io/fan_image_reader.h"
 #include "sonarmap/io/oculus_reader.h"
 
 namespace sonarmap::io {
@@ -17,6 +18,7 @@ std::string toString(SonarFormat format) {
     case SonarFormat::kOculus: return "oculus";
     case SonarFormat::kAris: return "aris";
     case SonarFormat::kDidson: return "didson";
+    case SonarFormat::kFan: return "fan";
     case SonarFormat::kUnknown: break;
   }
   return "unknown";
@@ -25,6 +27,8 @@ std::string toString(SonarFormat format) {
 SonarFormat detectSonarFormat(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
+  if (isFanImageDirectory(path)) return SonarFormat::kFan;
+  if (fs::path(path).filename() == "fan.yaml" && isFanImageDirectory(fs::path(path).parent_path().string())) return SonarFormat::kFan;
   if (fs::is_directory(path, ec)) return isDidsonDirectory(path) ? SonarFormat::kDidson : SonarFormat::kUnknown;
   if (fs::path(path).extension() == ".json" && isDidsonDirectory(fs::path(path).parent_path().string()))
     return SonarFormat::kDidson;
@@ -51,10 +55,16 @@ std::unique_ptr<SonarReader> openSonarReader(const std::string& path) {
       std::error_code ec;
       return std::make_unique<DidsonReader>(fs::is_directory(path, ec) ? path : fs::path(path).parent_path().string());
     }
+    case SonarFormat::kFan: {
+      namespace fs = std::filesystem;
+      std::error_code ec;
+      return std::make_unique<FanImageReader>(fs::is_directory(path, ec) ? path : fs::path(path).parent_path().string());
+    }
     case SonarFormat::kUnknown: break;
   }
   throw std::runtime_error(path + ": unknown sonar format (expected an Oculus .raw stream starting with 0x4f53, an "
-                                  "ARIS .aris file with signature DDF_05, or a DIDSON PNG+JSON directory)");
+                                  "ARIS .aris file with signature DDF_05, a DIDSON PNG+JSON directory, or a directory of Cartesian fan images "
+                                  "with a fan.yaml)");
 }
 
 namespace detail {

@@ -51,12 +51,13 @@ class SonarReader {
   virtual std::string format() const = 0;
 };
 
-enum class SonarFormat { kUnknown, kOculus, kAris, kDidson };
+enum class SonarFormat { kUnknown, kOculus, kAris, kDidson, kFan };
 std::string toString(SonarFormat format);
 
 // By content: Oculus streams start with the 0x4f53 header id, ARIS files with the DDF_05 signature
-// 0x05464444; a directory (or a didson.json / per-frame JSON file inside one) is a DIDSON PNG+JSON
-// folder. Returns kUnknown if nothing matches.
+// 0x05464444; a directory with a fan.yaml (or that fan.yaml itself) is a folder of Cartesian fan
+// images (io/fan_image_reader.h); another directory (or a didson.json / per-frame JSON file inside
+// one) is a DIDSON PNG+JSON folder. Returns kUnknown if nothing matches.
 SonarFormat detectSonarFormat(const std::string& path);
 // Opens the right reader; throws std::runtime_error naming the file if the format is unknown.
 std::unique_ptr<SonarReader> openSonarReader(const std::string& path);
