@@ -32,7 +32,7 @@ std::string tempDir(const std::string& name) {
 }
 
 // Observed voxels spread over occupied, free and in-between values, negative indices included.
-map::OccupancyMap testMap() {
+map::OccupancyMap testMap(int voxels = 3000) {
   map::OccupancyMapConfig c;
   c.voxel_size = 0.2;
   c.block_size = 8;
@@ -40,7 +40,7 @@ map::OccupancyMap testMap() {
   std::mt19937 rng(5);
   std::uniform_int_distribution<int> coord(-30, 30);
   std::uniform_real_distribution<float> value(m.clampLow(), m.clampHigh());
-  for (int i = 0; i < 3000; ++i) {
+  for (int i = 0; i < voxels; ++i) {
     auto& v = m.layer().allocateVoxel(map::Index3(coord(rng), coord(rng), coord(rng) / 3));
     v.log_odds = i % 10 == 0 ? m.clampHigh() : value(rng);
     v.observations = 1 + static_cast<std::uint32_t>(i % 5);
@@ -78,9 +78,13 @@ TEST(MapExport, CsvRowsAreTheObservedVoxels) {
   fs::remove_all(dir);
 }
 
-TEST(MapExport, PlyHoldsTheOccupiedVoxels) {
+// The map of 3000 voxels and one of 20 000, whose occupied voxels fill the exporter's vertex buffer
+// (3276 vertices) more than once.
+class PlyExport : public ::testing::TestWithParam<int> {};
+
+TEST_P(PlyExport, HoldsTheOccupiedVoxels) {
   const std::string dir = tempDir("ply");
-  const auto m = testMap();
+  const auto m = testMap(GetParam());
   io::exportPly(m, dir + "/o.ply");
   std::ifstream in(dir + "/o.ply", std::ios::binary);
   std::string line;
@@ -125,8 +129,12 @@ TEST(MapExport, PlyHoldsTheOccupiedVoxels) {
   EXPECT_EQ(found, vertices);
   in.peek();
   EXPECT_TRUE(in.eof()) << "bytes after the last vertex";
+  if (GetParam() > 3000) {
+    EXPECT_GT(vertices, 2u * 3276u);
+  }
   fs::remove_all(dir);
 }
+INSTANTIATE_TEST_SUITE_P(MapExport, PlyExport, ::testing::Values(3000, 20000));
 
 TEST(MapExport, OctomapFullTreeHasEveryLogOdds) {
   const std::string dir = tempDir("ot");

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iterator>
 #include <random>
+#include <set>
 #include <cstring>
 #include <unistd.h>
 
@@ -374,6 +375,68 @@ TEST(MapFile, SummaryEqualsAPlainPassOverEveryVoxel) {
     EXPECT_EQ(s.observed_box.min[a], plain.observed_box.min[a]) << "axis " << a;
     EXPECT_EQ(s.observed_box.max[a], plain.observed_box.max[a]) << "axis " << a;
   }
+}
+
+// The saved grids (filled leaf by leaf) against grids built the plain way, every stored voxel set
+// through an accessor: the same leaves (no empty one), the same active masks and bit-identical
+// values, in the log-odds, observation and probability grids, for every block size 1 … 16 (blocks of
+// 8 and 16 are whole leaves; smaller blocks share leaves).
+template <class GridT>
+void expectSameTree(const GridT& expected, const GridT& saved, const std::string& what) {
+  SCOPED_TRACE(what);
+  EXPECT_EQ(saved.tree().leafCount(), expected.tree().leafCount());
+  EXPECT_EQ(saved.tree().activeVoxelCount(), expected.tree().activeVoxelCount());
+  size_t differing = 0;
+  for (auto leaf = expected.tree().cbeginLeaf(); leaf; ++leaf) {
+    const auto* other = saved.tree().probeConstLeaf(leaf->origin());
+    ASSERT_NE(other, nullptr) << "no leaf at " << leaf->origin();
+    EXPECT_TRUE(other->getValueMask() == leaf->getValueMask()) << "active mask of the leaf at " << leaf->origin();
+    for (openvdb::Index i = 0; i < openvdb::FloatTree::LeafNodeType::SIZE; ++i)
+      differing += std::memcmp(&leaf->getValue(i), &other->getValue(i), sizeof(typename GridT::ValueType)) != 0;
+  }
+  EXPECT_EQ(differing, 0u);
+}
+
+TEST(MapFile, LeafFilledGridsEqualGridsSetVoxelByVoxel) {
+  const std::string dir = tempDir("leaves");
+  openvdb::initialize();
+  std::set<int> block_sizes;
+  for (std::uint32_t seed = 1; block_sizes.size() < 5 && seed < 200; ++seed) {
+    const map::OccupancyMap m = randomMap(seed, 12);
+    if (!block_sizes.insert(m.layer().blockSize()).second) continue;
+    SCOPED_TRACE("block size " + std::to_string(m.layer().blockSize()));
+    const std::string path = dir + "/m.vdb";
+    io::saveMap(m, path, {.probability_grid = true});
+    auto log_odds = openvdb::FloatGrid::create(0.0f);
+    auto observations = openvdb::Int32Grid::create(0);
+    auto probability = openvdb::FloatGrid::create(0.0f);
+    auto la = log_odds->getAccessor();
+    auto oa = observations->getAccessor();
+    auto pa = probability->getAccessor();
+    m.layer().forEachVoxel([&](const map::Index3& i, const map::OccupancyVoxel& v) {
+      if (v.observations == 0 && std::bit_cast<std::uint32_t>(v.log_odds) == 0) return;
+      const openvdb::Coord c(static_cast<int>(i.x()), static_cast<int>(i.y()), static_cast<int>(i.z()));
+      la.setValueOn(c, v.log_odds);
+      oa.setValueOn(c, std::bit_cast<std::int32_t>(v.observations));
+      if (v.observations > 0) pa.setValueOn(c, static_cast<float>(1.0 / (1.0 + std::exp(-static_cast<double>(v.log_odds)))));
+    });
+    openvdb::io::File file(path);
+    file.open(false);
+    const auto grids = file.getGrids();
+    file.close();
+    auto find = [&](const std::string& name) {
+      for (const auto& g : *grids)
+        if (g->getName() == name) return g;
+      return openvdb::GridBase::Ptr();
+    };
+    ASSERT_TRUE(find("log_odds") && find("observations") && find("probability"));
+    EXPECT_GT(log_odds->tree().leafCount(), 1u);
+    expectSameTree(*log_odds, *openvdb::gridPtrCast<openvdb::FloatGrid>(find("log_odds")), "log_odds");
+    expectSameTree(*observations, *openvdb::gridPtrCast<openvdb::Int32Grid>(find("observations")), "observations");
+    expectSameTree(*probability, *openvdb::gridPtrCast<openvdb::FloatGrid>(find("probability")), "probability");
+  }
+  EXPECT_EQ(block_sizes, (std::set<int>{1, 2, 4, 8, 16}));
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -151,7 +151,7 @@ int run(const MapCommand& c) {
     esdf.field->rebind(result.map);  // the live map was the mapper's; the result holds its copy
     esdf.field->flushPending();      // blocks left behind by --local-radius
   }
-  io::writeMappingOutputs(result, dataset, config, c.output, {.voxels_csv = c.voxels_csv});
+  const io::MapSummary s = io::writeMappingOutputs(result, dataset, config, c.output, {.voxels_csv = c.voxels_csv});
   if (c.esdf) {
     io::saveEsdf(*esdf.field, c.output + "/esdf.vdb");
     std::vector<double> t = esdf.frame_s;
@@ -162,7 +162,6 @@ int run(const MapCommand& c) {
     else
       std::cout << "ESDF (batch on the fused map) → " << c.output << "/esdf.vdb\n";
   }
-  const io::MapSummary s = io::summarizeMap(result.map);
   if (result.interrupted)
     std::cout << "interrupted: " << result.frames.size() << " of " << dataset.frames.size()
               << " frames integrated and saved\n";

@@ -39,11 +39,10 @@ void forEachVoxelSorted(const map::OccupancyMap& map, Fn&& fn) {
   }
 }
 
-void putFloat(std::ostream& out, float v) {
+// The 4 bytes of v at b, little-endian on any host.
+void putFloat(char* b, float v) {
   const std::uint32_t bits = std::bit_cast<std::uint32_t>(v);
-  char b[4];
-  for (int i = 0; i < 4; ++i) b[i] = static_cast<char>((bits >> (8 * i)) & 0xffu);  // little-endian on any host
-  out.write(b, 4);
+  for (int i = 0; i < 4; ++i) b[i] = static_cast<char>((bits >> (8 * i)) & 0xffu);
 }
 
 octomap::OcTreeKey octreeKey(const map::Index3& i, const std::string& path) {
@@ -118,15 +117,26 @@ void exportPly(const map::OccupancyMap& map, const std::string& path) {
         << "element vertex " << count << "\n"
         << "property float x\nproperty float y\nproperty float z\n"
         << "property float probability\nproperty float log_odds\nend_header\n";
+    // The vertices go through a buffer of whole vertices: one stream write per 64 KiB, not per float.
+    constexpr size_t kVertexBytes = 5 * 4, kBufferVertices = 3276;
+    std::vector<char> buffer(kVertexBytes * kBufferVertices);
+    size_t used = 0;
     forEachVoxelSorted(map, [&](const map::Index3& i, const map::OccupancyVoxel& v) {
       if (map.classify(v) != map::Occupancy::kOccupied) return;
       const Vec3 c = map.layer().voxelCentre(i);
-      putFloat(out, static_cast<float>(c.x()));
-      putFloat(out, static_cast<float>(c.y()));
-      putFloat(out, static_cast<float>(c.z()));
-      putFloat(out, static_cast<float>(model::logistic(v.log_odds)));
-      putFloat(out, v.log_odds);
+      char* p = buffer.data() + used;
+      putFloat(p, static_cast<float>(c.x()));
+      putFloat(p + 4, static_cast<float>(c.y()));
+      putFloat(p + 8, static_cast<float>(c.z()));
+      putFloat(p + 12, static_cast<float>(model::logistic(v.log_odds)));
+      putFloat(p + 16, v.log_odds);
+      used += kVertexBytes;
+      if (used == buffer.size()) {
+        out.write(buffer.data(), static_cast<std::streamsize>(used));
+        used = 0;
+      }
     });
+    out.write(buffer.data(), static_cast<std::streamsize>(used));
   });
 }
 

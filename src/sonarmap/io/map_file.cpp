@@ -5,6 +5,9 @@
 #include <openvdb/openvdb.h>
 
 #include <algorithm>
+#include <array>
+#include <map>
+#include <memory>
 #include <bit>
 #include <cmath>
 #include <limits>
@@ -136,10 +139,13 @@ openvdb::math::Transform::Ptr voxelTransform(double voxel_size) {
   return t;
 }
 
-openvdb::Coord toCoord(const map::Index3& i, const std::string& path) {
+bool inCoordRange(const map::Index3& i) {
   constexpr std::int64_t kLimit = std::numeric_limits<std::int32_t>::max() / 2;
-  if (std::abs(i.x()) > kLimit || std::abs(i.y()) > kLimit || std::abs(i.z()) > kLimit)
-    throw std::runtime_error(path + ": voxel index out of OpenVDB's 32-bit coordinate range");
+  return std::abs(i.x()) <= kLimit && std::abs(i.y()) <= kLimit && std::abs(i.z()) <= kLimit;
+}
+
+openvdb::Coord toCoord(const map::Index3& i, const std::string& path) {
+  if (!inCoordRange(i)) throw std::runtime_error(path + ": voxel index out of OpenVDB's 32-bit coordinate range");
   return openvdb::Coord(static_cast<std::int32_t>(i.x()), static_cast<std::int32_t>(i.y()), static_cast<std::int32_t>(i.z()));
 }
 
@@ -169,6 +175,79 @@ std::uint64_t mapChecksum(const map::OccupancyMap& map) {
 
 namespace {
 
+// The stored voxels (isStored) of one OpenVDB leaf (8³ voxels at an origin that is a multiple of 8),
+// in the map's memory order, with their offsets in the leaf (LeafNode::coordToOffset).
+struct LeafVoxels {
+  static constexpr int kSize = 512;
+  int count = 0;
+  openvdb::Index offset[kSize];
+  const map::OccupancyVoxel* voxel[kSize];
+};
+
+// Calls fn(leaf origin, its stored voxels) for every OpenVDB leaf that holds a stored voxel of the
+// map, each once. Filling the grids' leaves directly gives the same trees as setting every voxel
+// through an accessor (the same leaves: exactly those with a stored voxel; the same values and
+// active masks) without descending the tree per voxel: for a block size that is a multiple of 8 a
+// block is whole leaves; for smaller blocks (1, 2, 4) a leaf gathers the voxels of several blocks,
+// so those go voxel by voxel into a leaf map. Throws like toCoord for a voxel index out of range.
+template <class Fn>
+void forEachStoredLeaf(const map::OccupancyMap& map, const std::string& path, Fn&& fn) {
+  const auto& layer = map.layer();
+  const int n = layer.blockSize();
+  auto leaf = std::make_unique<LeafVoxels>();
+  if (n % 8 == 0) {
+    for (const auto& [bi, block] : layer.blocks()) {
+      const map::Index3 origin = layer.blockOrigin(bi);
+      for (int lz = 0; lz < n; lz += 8)
+        for (int ly = 0; ly < n; ly += 8)
+          for (int lx = 0; lx < n; lx += 8) {
+            const map::Index3 first = origin + map::Index3(lx, ly, lz);
+            // Both corners in range: every voxel between is (else each stored voxel is checked).
+            const bool in_range = inCoordRange(first) && inCoordRange(first + map::Index3(7, 7, 7));
+            leaf->count = 0;
+            for (int z = 0; z < 8; ++z)
+              for (int y = 0; y < 8; ++y)
+                for (int x = 0; x < 8; ++x) {
+                  const map::OccupancyVoxel& v = block->at(lx + x, ly + y, lz + z);
+                  if (!isStored(v)) continue;
+                  if (!in_range) toCoord(first + map::Index3(x, y, z), path);  // throws when out of range
+                  leaf->offset[leaf->count] = static_cast<openvdb::Index>((x << 6) | (y << 3) | z);
+                  leaf->voxel[leaf->count] = &v;
+                  ++leaf->count;
+                }
+            // The origin of a leaf with a voxel in range fits in 32 bits (the range is half of it).
+            if (leaf->count > 0)
+              fn(openvdb::Coord(static_cast<std::int32_t>(first.x()), static_cast<std::int32_t>(first.y()),
+                                static_cast<std::int32_t>(first.z())),
+                 *leaf);
+          }
+    }
+    return;
+  }
+  std::map<std::array<std::int32_t, 3>, std::vector<std::pair<openvdb::Index, const map::OccupancyVoxel*>>> leaves;
+  for (const auto& [bi, block] : layer.blocks()) {
+    const map::Index3 origin = layer.blockOrigin(bi);
+    for (int z = 0; z < n; ++z)
+      for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+          const map::OccupancyVoxel& v = block->at(x, y, z);
+          if (!isStored(v)) continue;
+          const openvdb::Coord c = toCoord(origin + map::Index3(x, y, z), path);
+          const openvdb::Coord o = c & ~openvdb::Int32(7);
+          leaves[{o.x(), o.y(), o.z()}].emplace_back(openvdb::FloatTree::LeafNodeType::coordToOffset(c), &v);
+        }
+  }
+  for (const auto& [o, voxels] : leaves) {
+    leaf->count = 0;
+    for (const auto& [offset, v] : voxels) {
+      leaf->offset[leaf->count] = offset;
+      leaf->voxel[leaf->count] = v;
+      ++leaf->count;
+    }
+    fn(openvdb::Coord(o[0], o[1], o[2]), *leaf);
+  }
+}
+
 openvdb::GridPtrVec mapToGrids(const map::OccupancyMap& map, const std::string& path, bool probability_grid) {
   initializeOpenVdb();
   const auto& c = map.config();
@@ -182,25 +261,19 @@ openvdb::GridPtrVec mapToGrids(const map::OccupancyMap& map, const std::string& 
   log_odds->setTransform(voxelTransform(c.voxel_size));
   observations->setTransform(voxelTransform(c.voxel_size));
   blocks->setTransform(voxelTransform(c.voxel_size * c.block_size));
-  auto la = log_odds->getAccessor();
-  auto oa = observations->getAccessor();
   auto ba = blocks->getAccessor();
   std::int64_t stored = 0;
-  for (const auto& [bi, block] : layer.blocks()) {
-    ba.setValueOn(toCoord(bi, path), true);
-    const map::Index3 origin = layer.blockOrigin(bi);
-    const int n = layer.blockSize();
-    for (int z = 0; z < n; ++z)
-      for (int y = 0; y < n; ++y)
-        for (int x = 0; x < n; ++x) {
-          const auto& v = block->at(x, y, z);
-          if (!isStored(v)) continue;
-          const openvdb::Coord xyz = toCoord(origin + map::Index3(x, y, z), path);
-          la.setValueOn(xyz, v.log_odds);
-          oa.setValueOn(xyz, std::bit_cast<std::int32_t>(v.observations));
-          ++stored;
-        }
-  }
+  for (const auto& [bi, block] : layer.blocks()) ba.setValueOn(toCoord(bi, path), true);
+  forEachStoredLeaf(map, path, [&](const openvdb::Coord& origin, const LeafVoxels& voxels) {
+    openvdb::FloatTree::LeafNodeType* lo = log_odds->tree().touchLeaf(origin);
+    openvdb::Int32Tree::LeafNodeType* ob = observations->tree().touchLeaf(origin);
+    for (int k = 0; k < voxels.count; ++k) {
+      const map::OccupancyVoxel& v = *voxels.voxel[k];
+      lo->setValueOn(voxels.offset[k], v.log_odds);
+      ob->setValueOn(voxels.offset[k], std::bit_cast<std::int32_t>(v.observations));
+    }
+    stored += voxels.count;
+  });
   log_odds->insertMeta("sonarmap_format", openvdb::StringMetadata(kMapFormat));
   log_odds->insertMeta("sonarmap_format_version", openvdb::Int32Metadata(kMapFormatVersion));
   log_odds->insertMeta("voxel_size_m", openvdb::DoubleMetadata(c.voxel_size));
@@ -221,9 +294,14 @@ openvdb::GridPtrVec mapToGrids(const map::OccupancyMap& map, const std::string& 
     probability->setName("probability");
     probability->setTransform(voxelTransform(c.voxel_size));
     probability->setGridClass(openvdb::GRID_FOG_VOLUME);
-    auto pa = probability->getAccessor();
-    layer.forEachVoxel([&](const map::Index3& i, const map::OccupancyVoxel& v) {
-      if (v.observations > 0) pa.setValueOn(toCoord(i, path), static_cast<float>(1.0 / (1.0 + std::exp(-static_cast<double>(v.log_odds)))));
+    forEachStoredLeaf(map, path, [&](const openvdb::Coord& origin, const LeafVoxels& voxels) {
+      openvdb::FloatTree::LeafNodeType* leaf = nullptr;
+      for (int k = 0; k < voxels.count; ++k) {
+        const map::OccupancyVoxel& v = *voxels.voxel[k];
+        if (v.observations == 0) continue;
+        if (!leaf) leaf = probability->tree().touchLeaf(origin);  // only leaves with an observed voxel
+        leaf->setValueOn(voxels.offset[k], static_cast<float>(1.0 / (1.0 + std::exp(-static_cast<double>(v.log_odds)))));
+      }
     });
     grids.push_back(probability);
   }

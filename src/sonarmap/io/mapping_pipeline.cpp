@@ -33,7 +33,8 @@ struct TemporaryBlockDirectory {
   }
 };
 
-nlohmann::json mappingReport(const MappingResult& result, const Dataset& dataset, const MappingConfig& config) {
+nlohmann::json mappingReport(const MappingResult& result, const Dataset& dataset, const MappingConfig& config,
+                              const MapSummary& m) {
   nlohmann::json j;
   j["software"] = {{"name", "sonarmap"}, {"version", kSoftwareVersion}};
   j["dataset"] = {{"directory", dataset.directory}, {"sensors", dataset.sensors.size()}, {"frames", dataset.frames.size()}};
@@ -70,7 +71,6 @@ nlohmann::json mappingReport(const MappingResult& result, const Dataset& dataset
                  {"per_frame_mean_s", result.total_s / n},
                  {"mean_s_by_stage", {{"read", read / n}, {"preprocess", pre / n}, {"tensor", tensor / n}, {"allocate", alloc / n}, {"update", update / n}}}};
   j["totals"] = {{"returns", returns}, {"voxel_updates", voxels}};
-  const MapSummary m = summarizeMap(result.map);
   j["map"] = {{"blocks", m.blocks}, {"allocated_voxels", m.allocated_voxels}, {"observed_voxels", m.observed},
               {"occupied_voxels", m.occupied}, {"free_voxels", m.free}, {"memory_bytes", m.memory_bytes},
               {"occupied_log_odds", result.map.occupiedLogOdds()}};
@@ -99,15 +99,16 @@ MappingResult runMapping(const Dataset& dataset, const MappingConfig& config, co
 }
 
 std::string mappingReportJson(const MappingResult& result, const Dataset& dataset, const MappingConfig& config) {
-  return mappingReport(result, dataset, config).dump(2);
+  return mappingReport(result, dataset, config, summarizeMap(result.map)).dump(2);
 }
 
-void writeMappingOutputs(const MappingResult& result, const Dataset& dataset, const MappingConfig& config,
-                         const std::string& out_dir, const MappingOutputOptions& options) {
+MapSummary writeMappingOutputs(const MappingResult& result, const Dataset& dataset, const MappingConfig& config,
+                               const std::string& out_dir, const MappingOutputOptions& options) {
   std::error_code ec;
   std::filesystem::create_directories(out_dir, ec);
   if (ec) throw std::runtime_error(out_dir + ": cannot create output directory: " + ec.message());
-  const nlohmann::json report = mappingReport(result, dataset, config);  // before any file is written
+  const MapSummary summary = summarizeMap(result.map);
+  const nlohmann::json report = mappingReport(result, dataset, config, summary);  // before any file is written
   saveMap(result.map, out_dir + "/map.vdb");
   exportPly(result.map, out_dir + "/occupied.ply");
   writeTrackCsv(result.track, out_dir + "/track.csv");
@@ -118,6 +119,7 @@ void writeMappingOutputs(const MappingResult& result, const Dataset& dataset, co
     throw std::runtime_error(csv + ": cannot remove the previous run's file: " + ec.message());
   }
   writeFileAtomically(out_dir + "/run.json", [&](std::ostream& o) { o << report.dump(2) << "\n"; });
+  return summary;
 }
 
 }  // namespace sonarmap::io

@@ -8,6 +8,7 @@
 #include "sonarmap/engine/mapping_run.h"
 #include "sonarmap/io/config.h"
 #include "sonarmap/io/dataset.h"
+#include "sonarmap/io/map_file.h"
 
 namespace sonarmap::io {
 
@@ -39,8 +40,9 @@ struct MappingOutputOptions {
 
 // Writes OUT/map.vdb, OUT/occupied.ply, OUT/track.csv (the vehicle track, for `sonarmap esdf` and
 // `sonarmap plan`), OUT/voxels.csv (when options ask for it) and OUT/run.json
-// (directory created if needed), each atomically.
-void writeMappingOutputs(const MappingResult& result, const Dataset& dataset, const MappingConfig& config,
-                         const std::string& out_dir, const MappingOutputOptions& options = {});
+// (directory created if needed), each atomically. Returns the map's summary (summarizeMap), which
+// run.json reports, so that a caller printing it need not pass over the map again.
+MapSummary writeMappingOutputs(const MappingResult& result, const Dataset& dataset, const MappingConfig& config,
+                               const std::string& out_dir, const MappingOutputOptions& options = {});
 
 }  // namespace sonarmap::io
