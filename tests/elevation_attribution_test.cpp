@@ -1,9 +1,13 @@
 // Elevation attribution from the map (integrate/elevation_attribution.h): the identity on an
 // unobserved map, the responsibility weights against a hand computation, negative evidence left
-// alone, and the fast integrator equal to the reference with attribution on.
+// alone, and the fast integrator equal to the reference with attribution on. Explaining away
+// (detection_probability > 0): its weights against the closed form, an explained arc, repeated
+// identical frames against a plain recurrence, the fast integrator against the reference.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <numbers>
 
 #include "sonarmap/integrate/elevation_attribution.h"
@@ -173,6 +177,182 @@ TEST(ElevationAttribution, FastIntegratorMatchesReferenceOverFrames) {
   }
   EXPECT_GT(compared, 1000u);
   EXPECT_GT(differ, 100u);  // attribution changed the map (from the second frame on)
+}
+
+// E_l = Π_{k≠l} (1 − P_d d_k π_k) / (1 − P_d d_k / 2), d_k = T_k / max T, recomputed here from the
+// formula (not with the library's loop).
+std::vector<double> explainingAwayWeights(const std::vector<double>& t, const std::vector<double>& pi, double pd,
+                                          double exponent, double w_max) {
+  const size_t n = t.size();
+  const double peak = *std::max_element(t.begin(), t.end());
+  double mass = 0, weighted = 0;
+  for (size_t l = 0; l < n; ++l) {
+    mass += t[l];
+    weighted += t[l] * pi[l];
+  }
+  std::vector<double> w(n);
+  for (size_t l = 0; l < n; ++l) {
+    double e = 1.0;
+    for (size_t k = 0; k < n; ++k)
+      if (k != l) e *= (1.0 - pd * t[k] / peak * pi[k]) / (1.0 - pd * t[k] / peak * 0.5);
+    w[l] = std::min(w_max, std::pow(pi[l] / (weighted / mass), exponent) * e);
+  }
+  return w;
+}
+
+TEST(ElevationAttribution, ExplainingAwayOnAnUnobservedMapIsSourceAsModel) {
+  Fixture f;
+  const model::ProbabilityTensor a = f.tensor();
+  model::ProbabilityTensor b = a;
+  ElevationAttributionConfig config;
+  config.detection_probability = 0.9;
+  EXPECT_GT(attributeElevationToMap(b, f.sonar, f.map, f.pose, config), 0u);
+  for (size_t i = 0; i < a.data().size(); ++i) ASSERT_NEAR(a.data()[i], b.data()[i], 1e-6f * std::abs(a.data()[i]));
+}
+
+TEST(ElevationAttribution, ExplainingAwayWeightsAreTheClosedForm) {
+  Fixture f;
+  const model::ProbabilityTensor before = f.tensor();
+  const int levels = before.levels();
+  // Level 1 free, level 4 occupied at the clamp, level 9 slightly occupied; the rest unobserved.
+  const float l1 = -3.0f, l4 = 4.595f, l9 = 0.8f;
+  f.setBelief(f.node(before, 1), l1);
+  f.setBelief(f.node(before, 4), l4);
+  f.setBelief(f.node(before, 9), l9);
+  std::vector<double> t(static_cast<size_t>(levels)), pi(static_cast<size_t>(levels), 0.5);
+  for (int l = 0; l < levels; ++l) t[static_cast<size_t>(l)] = before.at(l, f.bin, f.beam);
+  auto logistic = [](double x) { return 1.0 / (1.0 + std::exp(-x)); };
+  pi.at(1) = logistic(l1);
+  pi.at(4) = logistic(l4);
+  pi.at(9) = logistic(l9);
+  for (const double exponent : {0.0, 4.0}) {
+    ElevationAttributionConfig config;
+    config.exponent = exponent;
+    config.max_weight = 3.0;
+    config.detection_probability = 0.8;
+    model::ProbabilityTensor after = before;
+    attributeElevationToMap(after, f.sonar, f.map, f.pose, config);
+    const std::vector<double> w = explainingAwayWeights(t, pi, 0.8, exponent, 3.0);
+    for (int l = 0; l < levels; ++l)
+      EXPECT_NEAR(after.at(l, f.bin, f.beam), t[static_cast<size_t>(l)] * w[static_cast<size_t>(l)], 1e-5)
+          << "gamma " << exponent << ", level " << l;
+  }
+  // By hand for γ = 0: the unobserved level 6 is explained by level 4 (which would have returned the
+  // echo with probability 0.8 · d_4 · 0.99), and is freed by level 1's emptiness.
+  ElevationAttributionConfig config;
+  config.exponent = 0.0;
+  config.max_weight = 100.0;
+  config.detection_probability = 0.8;
+  model::ProbabilityTensor after = before;
+  attributeElevationToMap(after, f.sonar, f.map, f.pose, config);
+  const double peak = *std::max_element(t.begin(), t.end());
+  auto factor = [&](int k) {
+    const double d = 0.8 * t[static_cast<size_t>(k)] / peak;
+    return (1.0 - d * pi[static_cast<size_t>(k)]) / (1.0 - d * 0.5);
+  };
+  EXPECT_NEAR(after.at(6, f.bin, f.beam) / t[6], factor(1) * factor(4) * factor(9), 1e-5);
+  EXPECT_LT(after.at(6, f.bin, f.beam), 0.5 * t[6]);                           // explained by level 4
+  EXPECT_GT(after.at(4, f.bin, f.beam), after.at(6, f.bin, f.beam) * 2.0);      // the explaining voxel keeps more
+}
+
+TEST(ElevationAttribution, DetectionProbabilityOutsideZeroOneIsRefused) {
+  ElevationAttributionConfig c;
+  for (const double bad : {-0.1, 1.5, std::nan("")}) {
+    c.detection_probability = bad;
+    try {
+      c.validate();
+      ADD_FAILURE() << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("elevation_attribution_detection_probability"), std::string::npos);
+    }
+  }
+  c.detection_probability = 1.0;
+  EXPECT_NO_THROW(c.validate());
+}
+
+// The same arc seen in identical frames: the node voxels' log-odds follow the plain recurrence
+// L_l ← clamp(L_l + T_l · min(w_max, E_l(L))), and the evidence a frame adds falls as the arc becomes
+// explained (the log-odds sum would add Σ T_l every frame).
+TEST(ElevationAttribution, RepeatedIdenticalFramesFollowTheRecurrenceAndAddLessEachFrame) {
+  Fixture f;
+  const model::ProbabilityTensor fresh = f.tensor();
+  const int levels = fresh.levels();
+  ElevationAttributionConfig config;
+  config.exponent = 0.0;
+  config.max_weight = 4.0;
+  config.detection_probability = 1.0;
+  std::vector<double> t(static_cast<size_t>(levels)), expected(static_cast<size_t>(levels), 0.0);
+  for (int l = 0; l < levels; ++l) t[static_cast<size_t>(l)] = fresh.at(l, f.bin, f.beam);
+  auto logistic = [](double x) { return 1.0 / (1.0 + std::exp(-x)); };
+  const double hi = f.map.clampHigh(), lo = f.map.clampLow();
+  double previous_added = 1e9;
+  for (int frame = 0; frame < 12; ++frame) {
+    model::ProbabilityTensor tensor = fresh;
+    attributeElevationToMap(tensor, f.sonar, f.map, f.pose, config);
+    std::vector<double> pi(static_cast<size_t>(levels));
+    for (int l = 0; l < levels; ++l) pi[static_cast<size_t>(l)] = frame == 0 ? 0.5 : logistic(expected[static_cast<size_t>(l)]);
+    const std::vector<double> w = explainingAwayWeights(t, pi, 1.0, 0.0, 4.0);
+    double added = 0;
+    for (int l = 0; l < levels; ++l) {
+      auto& voxel = f.map.layer().allocateVoxel(f.map.layer().pointToVoxel(f.node(fresh, l)));
+      f.map.update(voxel, tensor.at(l, f.bin, f.beam));
+      double& e = expected[static_cast<size_t>(l)];
+      e = std::clamp(e + t[static_cast<size_t>(l)] * w[static_cast<size_t>(l)], lo, hi);
+      ASSERT_NEAR(voxel.log_odds, e, 1e-4) << "frame " << frame << ", level " << l;
+      added += tensor.at(l, f.bin, f.beam);
+    }
+    if (frame == 1) {
+      EXPECT_LT(added, 0.5 * previous_added);  // the second view is mostly explained
+    } else if (frame > 1) {
+      EXPECT_LE(added, previous_added * (1.0 + 1e-6)) << "frame " << frame;
+    }
+    previous_added = added;
+  }
+  const double first = [&] {
+    double s = 0;
+    for (double x : t) s += x;
+    return s;
+  }();
+  EXPECT_LT(previous_added, 0.1 * first);  // after 12 frames the arc is explained: < 10 % of a first view
+}
+
+TEST(ElevationAttribution, ExplainingAwayFastIntegratorMatchesReferenceOverFrames) {
+  Fixture f;
+  TensorIntegratorConfig config;
+  config.elevation_attribution.exponent = 0.0;
+  config.elevation_attribution.detection_probability = 0.9;
+  config.model.first_return_free_log_odds = 2.0;
+  config.preprocess.downsample = 1;
+  config.preprocess.detection.detector = DetectorKind::kFloor;  // isolated returns, as above
+  map::OccupancyMapConfig mc;
+  mc.voxel_size = 0.08;
+  mc.block_size = 8;
+  map::OccupancyMap fast(mc), ref(mc), plain(mc);
+  TensorIntegratorConfig ratio = config;
+  ratio.elevation_attribution.exponent = 4.0;
+  ratio.elevation_attribution.detection_probability = 0.0;
+  for (int k = 0; k < 4; ++k) {
+    PolarImage image(f.sonar.range_bins, f.sonar.beams);
+    for (int b = 0; b < f.sonar.beams; ++b) image.at(60 + (b * 3 + k * 7) % 30, b) = 150.0f;
+    const Pose pose = f.pose * Pose::FromRollPitchYaw(Vec3(0.1 * k, 0.05 * k, -0.03 * k), {0.05 * k, -0.08 * k, 0.1 * k});
+    TensorIntegrator(config).integrate(fast, f.sonar, pose, image);
+    integrateReference(config, ref, f.sonar, pose, image);
+    TensorIntegrator(ratio).integrate(plain, f.sonar, pose, image);
+  }
+  size_t compared = 0, differ = 0;
+  for (const auto& [index, block] : ref.layer().blocks()) {
+    const auto* a = fast.layer().findBlock(index);
+    const auto* p = plain.layer().findBlock(index);
+    ASSERT_NE(a, nullptr);
+    ASSERT_NE(p, nullptr);
+    for (size_t i = 0; i < block->voxels().size(); ++i) {
+      ASSERT_NEAR(a->voxels()[i].log_odds, block->voxels()[i].log_odds, 1e-4);
+      compared += block->voxels()[i].observations > 0;
+      differ += std::abs(p->voxels()[i].log_odds - block->voxels()[i].log_odds) > 1e-3f;
+    }
+  }
+  EXPECT_GT(compared, 1000u);
+  EXPECT_GT(differ, 100u);  // explaining away is not the belief-ratio rule
 }
 
 }  // namespace

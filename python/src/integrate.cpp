@@ -35,11 +35,13 @@ beam's last return, so occluded space stays unknown).)doc")
       .value("UP_TO_LAST_RETURN", integrate::FreeSpaceMode::kUpToLastReturn);
 
   py::class_<integrate::ElevationAttributionConfig>(m, "ElevationAttributionConfig",
-                                                    "Share each return's evidence along its elevation arc by the map's belief (off by default).")
+                                                    "Share each return's evidence along its elevation arc by the map's belief (on by default).")
       .def(py::init<>())
       .def_readwrite("enabled", &integrate::ElevationAttributionConfig::enabled)
       .def_readwrite("exponent", &integrate::ElevationAttributionConfig::exponent, "γ: how sharply the belief shares the evidence out")
       .def_readwrite("max_weight", &integrate::ElevationAttributionConfig::max_weight, "w_max, multiple of A's evidence a voxel may get")
+      .def_readwrite("detection_probability", &integrate::ElevationAttributionConfig::detection_probability,
+                     "P_d of explaining away (0 = off): voxels whose arc-mates are believed occupied get less")
       .def("validate", &integrate::ElevationAttributionConfig::validate);
 
   py::class_<TensorIntegratorConfig>(m, "TensorIntegratorConfig", "Sensor model, preprocessing and free-space settings of one sonar.")

@@ -20,6 +20,9 @@ void ElevationAttributionConfig::validate() const {
     throw std::invalid_argument("integrator.elevation_attribution_exponent: must be finite and >= 0, got " + std::to_string(exponent));
   if (!std::isfinite(max_weight) || max_weight < 1.0)
     throw std::invalid_argument("integrator.elevation_attribution_max_weight: must be finite and >= 1, got " + std::to_string(max_weight));
+  if (!(detection_probability >= 0.0 && detection_probability <= 1.0))
+    throw std::invalid_argument("integrator.elevation_attribution_detection_probability: must be in [0, 1], got " +
+                                std::to_string(detection_probability));
 }
 
 namespace {
@@ -85,9 +88,10 @@ size_t attributeElevationToMap(model::ProbabilityTensor& tensor, const SonarDesc
     }
   }
   const auto& layer = map.layer();
+  const bool explain = config.detection_probability > 0.0;
   std::atomic<size_t> arcs{0};
   tbb::parallel_for(tbb::blocked_range<int>(0, bins), [&](const tbb::blocked_range<int>& rows) {
-    std::vector<double> prob(static_cast<size_t>(levels));
+    std::vector<double> prob(static_cast<size_t>(levels)), factor(static_cast<size_t>(levels)), others(static_cast<size_t>(levels));
     BeliefLookup belief(layer);
     size_t local = 0;
     for (int i = rows.begin(); i != rows.end(); ++i) {
@@ -105,11 +109,34 @@ size_t attributeElevationToMap(model::ProbabilityTensor& tensor, const SonarDesc
         }
         if (!(mass > 0.0)) continue;
         const double mean = weighted / mass;
+        // Explaining away: E_l = the product over the arc's other candidates k of
+        // (1 − P_d d_k π_k) / (1 − P_d d_k π_0), by prefix and suffix products (no division, so a
+        // factor of 0 at P_d d_k = π_k = 1 is exact). Non-candidates (T ≤ 0) contribute 1.
+        if (explain) {
+          double peak = 0.0;
+          for (int l = 0; l < levels; ++l) peak = std::max(peak, static_cast<double>(tensor.at(l, i, j)));
+          for (int l = 0; l < levels; ++l) {
+            const double t = tensor.at(l, i, j);
+            const double pd = t > 0.0 ? config.detection_probability * (t / peak) : 0.0;
+            factor[static_cast<size_t>(l)] = pd > 0.0 ? (1.0 - pd * prob[static_cast<size_t>(l)]) / (1.0 - pd * 0.5) : 1.0;
+          }
+          double prefix = 1.0;
+          for (int l = 0; l < levels; ++l) {
+            others[static_cast<size_t>(l)] = prefix;
+            prefix *= factor[static_cast<size_t>(l)];
+          }
+          double suffix = 1.0;
+          for (int l = levels - 1; l >= 0; --l) {
+            others[static_cast<size_t>(l)] *= suffix;
+            suffix *= factor[static_cast<size_t>(l)];
+          }
+        }
         for (int l = 0; l < levels; ++l) {
           float& t = tensor.at(l, i, j);
           if (!(t > 0.0f)) continue;
-          const double w = std::min(config.max_weight, weightPower(prob[static_cast<size_t>(l)] / mean, config.exponent));
-          t = static_cast<float>(t * w);
+          double w = weightPower(prob[static_cast<size_t>(l)] / mean, config.exponent);
+          if (explain) w *= others[static_cast<size_t>(l)];
+          t = static_cast<float>(t * std::min(config.max_weight, w));
         }
         ++local;
       }

@@ -12,6 +12,19 @@
 // unobserved arc every w_l = 1: the first view of anything is source A's model exactly. Negative
 // evidence (first-return free space) is left as it is. The map is read before the frame is written,
 // so the fast and the reference integrator see the same re-weighted tensor.
+//
+// Explaining away (optional, detection_probability P_d > 0): a return says that AT LEAST ONE voxel
+// of the arc reflected (a noisy-OR observation). Voxel l's evidence is then what is left for it to
+// explain: the probability that no OTHER voxel of the arc would have returned the echo, under the
+// map's beliefs, relative to the same probability on an unobserved arc,
+//     E_l = Π_{k ≠ l} (1 − P_d d_k π_k) / (1 − P_d d_k π_0),   d_k = T_k / max_k T_k,  π_0 = 0.5,
+// the small-probability limit of the noisy-OR likelihood ratio of voxel l, normalised so that an
+// unobserved arc is again source A's model. A voxel whose arc-mates other views found empty gets
+// more (up to w_max), one whose arc-mates are believed occupied gets less, and an arc re-observed
+// from the same pose stops adding full evidence once it is explained. The weight becomes
+//     w_l = min(w_max, (π_l / π̄)^γ · E_l)       (γ = 0: explaining away alone; P_d = 0: E_l = 1)
+// Unlike (π_l / π̄)^γ, which keeps the arc's total evidence, E_l lowers it where the arc is already
+// explained. Measured in docs/detection.md §8.5.
 #include "sonarmap/geometry/pose.h"
 #include "sonarmap/geometry/sonar.h"
 #include "sonarmap/map/occupancy_map.h"
@@ -30,6 +43,9 @@ struct ElevationAttributionConfig {
   bool enabled = true;
   double exponent = 4.0;     // γ: how sharply the belief shares the evidence out
   double max_weight = 4.0;   // w_max: a voxel never gets more than this multiple of A's evidence
+  // P_d of explaining away, in [0, 1]: the probability that an occupied voxel at the arc's peak
+  // returns an echo. 0 (default) = off, the weights are (π_l / π̄)^γ alone.
+  double detection_probability = 0.0;
 
   void validate() const;  // throws std::invalid_argument naming the field
 };

@@ -104,9 +104,11 @@ std::vector<Field> integratorFields(const integrate::TensorIntegratorConfig& c) 
       {"elevation_attribution", c.elevation_attribution.enabled,
        "true: share each return's evidence along its elevation arc by the map's belief (ours, docs/integration.md; on since docs/detection.md 8)"},
       {"elevation_attribution_exponent", c.elevation_attribution.exponent,
-       "gamma of the weights (p / mean p)^gamma; 0 = source A's model"},
+       "gamma of the weights (p / mean p)^gamma; 0 (and detection probability 0) = source A's model"},
       {"elevation_attribution_max_weight", c.elevation_attribution.max_weight,
        "a voxel gets at most this multiple of source A's evidence (>= 1)"},
+      {"elevation_attribution_detection_probability", c.elevation_attribution.detection_probability,
+       "explaining away (0 = off, P_d in [0, 1]): a voxel whose arc-mates are believed occupied gets less (docs/detection.md 8.5)"},
   };
 }
 
@@ -296,6 +298,7 @@ integrate::TensorIntegratorConfig parseIntegratorSection(const YAML::Node& n, co
   a.enabled = readBool(n, "elevation_attribution", ctx, a.enabled);
   a.exponent = readDouble(n, "elevation_attribution_exponent", ctx, a.exponent);
   a.max_weight = readDouble(n, "elevation_attribution_max_weight", ctx, a.max_weight);
+  a.detection_probability = readDouble(n, "elevation_attribution_detection_probability", ctx, a.detection_probability);
   return c;
 }
 
