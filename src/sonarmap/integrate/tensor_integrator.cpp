@@ -636,6 +636,32 @@ std::uint64_t FastContext::updateBox(const map::OccupancyMap& map, const map::In
   LaneGeometry g;
   detail::LaneValues values;
   std::uint64_t count = 0;
+  // Groups through the tensor wait in a batch of kBatch and are evaluated side by side
+  // (laneValuesBatch); each voxel is still written exactly once, so the order does not matter.
+  struct Pending {
+    LaneGeometry g;
+    Vec3 p;
+    map::OccupancyVoxel* run;
+  };
+  Pending pending[detail::kBatch];
+  detail::LaneValues batch[detail::kBatch];
+  int waiting = 0;
+  auto flush = [&] {
+    if (waiting == 0) return;
+    const LaneGeometry* geometry[detail::kBatch];
+    for (int k = 0; k < waiting; ++k) geometry[k] = &pending[k].g;
+    const bool flagged = detail::laneValuesBatch(lane_tensor, geometry, waiting, plan.kind == BlockKind::kUniformTensor,
+                                                 plan.tensor, batch);
+    for (int k = 0; k < waiting; ++k) {
+      const Pending& q = pending[k];
+      if (flagged)
+        for (int i = 0; i < kLanes; ++i)
+          if (batch[k].scalar[i] != 0 && q.g.inside[i] != 0.0) batch[k].delta[i] = scalarDelta(q.g, i, q.p, dx, plan);
+      count += static_cast<std::uint64_t>(detail::laneApply(batch[k].delta, q.g, &q.run->log_odds, occupied, min_delta,
+                                                            map.clampLow(), map.clampHigh()));
+    }
+    waiting = 0;
+  };
   for (int z = 0; z < box.size; ++z)
     for (int y = 0; y < box.size; ++y) {
       const Vec3 row = p0 + static_cast<double>(y) * dy + static_cast<double>(z) * dz;
@@ -645,18 +671,18 @@ std::uint64_t FastContext::updateBox(const map::OccupancyMap& map, const map::In
         const Vec3 p = row + static_cast<double>(x0) * dx;
         const int len = std::min(kLanes, box.size - x0);
         map::OccupancyVoxel* run = voxels + row_idx + static_cast<size_t>(x0);
-        if (lane_values && len == kLanes) {
+        static_assert(sizeof(map::OccupancyVoxel) == 2 * sizeof(float));
+        if (lane_values && len == kLanes && plan.kind != BlockKind::kConstant) {
+          Pending& q = pending[waiting];
+          if (!detail::laneGeometryFast(lanes, p.x(), p.y(), p.z(), dx.x(), dx.y(), dx.z(), q.g)) continue;
+          q.p = p;
+          q.run = run;
+          if (++waiting == detail::kBatch) flush();
+          continue;
+        }
+        if (lane_values && len == kLanes) {  // one delta for the whole plan
           if (!detail::laneGeometryFast(lanes, p.x(), p.y(), p.z(), dx.x(), dx.y(), dx.z(), g)) continue;
-          bool flagged = false;
-          if (plan.kind == BlockKind::kConstant) {
-            std::fill(values.delta, values.delta + kLanes, plan.constant);
-          } else {
-            flagged = detail::laneValues(lane_tensor, g, plan.kind == BlockKind::kUniformTensor, plan.tensor, values);
-          }
-          if (flagged)
-            for (int i = 0; i < kLanes; ++i)
-              if (values.scalar[i] != 0 && g.inside[i] != 0.0) values.delta[i] = scalarDelta(g, i, p, dx, plan);
-          static_assert(sizeof(map::OccupancyVoxel) == 2 * sizeof(float));
+          std::fill(values.delta, values.delta + kLanes, plan.constant);
           count += static_cast<std::uint64_t>(detail::laneApply(values.delta, g, &run->log_odds, occupied, min_delta,
                                                                 map.clampLow(), map.clampHigh()));
           continue;
@@ -670,6 +696,7 @@ std::uint64_t FastContext::updateBox(const map::OccupancyMap& map, const map::In
         }
       }
     }
+  flush();
   return count;
 }
 

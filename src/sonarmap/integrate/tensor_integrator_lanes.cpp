@@ -150,6 +150,73 @@ SONARMAP_AVX2 Half half(const LaneTensor& v, const LaneGeometry& g, int o) {
   return h;
 }
 
+// half() for kHalves halves at once (half h: lanes 4·(h % 2) … of group h / 2), each step issued for
+// every half before the next step: the beam lookup is a chain of dependent gathers and a division,
+// and one group alone leaves the core waiting on it; with the chains of several groups side by side
+// their latencies overlap. The same operations on every lane as half(): the same results.
+template <int kHalves>
+SONARMAP_AVX2 inline void halves(const LaneTensor& v, const LaneGeometry* const* g, Half* out) {
+  const __m256d one = _mm256_set1_pd(1.0);
+  auto geometry = [&](int h) { return g[h / 2]; };
+  auto offset = [](int h) { return 4 * (h % 2); };
+  __m256d t[kHalves], u[kHalves], u2[kHalves], range[kHalves];
+  __m128i lo[kHalves];
+  Split4 b[kHalves];
+  for (int h = 0; h < kHalves; ++h) {
+    t[h] = _mm256_load_pd(geometry(h)->tan_azimuth + offset(h));
+    __m256d kf = _mm256_mul_pd(_mm256_sub_pd(t[h], _mm256_set1_pd(v.t0)), _mm256_set1_pd(v.inv_dt));
+    kf = _mm256_min_pd(_mm256_max_pd(kf, _mm256_setzero_pd()), _mm256_set1_pd(static_cast<double>(v.lut_max)));
+    lo[h] = gather4(v.lut, _mm256_cvttpd_epi32(kf));
+  }
+  for (int h = 0; h < kHalves; ++h)
+    lo[h] = _mm_sub_epi32(lo[h], narrow(_mm256_cmp_pd(t[h], gather4(v.tan_next, lo[h]), _CMP_GE_OQ)));
+  for (int h = 0; h < kHalves; ++h)
+    lo[h] = _mm_add_epi32(lo[h], narrow(_mm256_cmp_pd(t[h], gather4(v.tan_floor, lo[h]), _CMP_LT_OQ)));
+  for (int h = 0; h < kHalves; ++h) {
+    const __m256d tl = gather4(v.tan, lo[h]);
+    u[h] = _mm256_div_pd(_mm256_sub_pd(t[h], tl), _mm256_add_pd(one, _mm256_mul_pd(t[h], tl)));
+  }
+  for (int h = 0; h < kHalves; ++h) {
+    u2[h] = _mm256_mul_pd(u[h], u[h]);
+    __m256d poly = _mm256_add_pd(_mm256_set1_pd(1.0 / 5.0), _mm256_mul_pd(u2[h], _mm256_set1_pd(-1.0 / 7.0)));
+    poly = _mm256_add_pd(_mm256_set1_pd(-1.0 / 3.0), _mm256_mul_pd(u2[h], poly));
+    poly = _mm256_add_pd(one, _mm256_mul_pd(u2[h], poly));
+    const __m256d beam =
+        _mm256_add_pd(_mm256_cvtepi32_pd(lo[h]), _mm256_mul_pd(_mm256_mul_pd(u[h], poly), gather4(v.inv_spacing, lo[h])));
+    b[h] = split4(beam, v.beams);
+  }
+  for (int h = 0; h < kHalves; ++h) {
+    const LaneGeometry& gh = *geometry(h);
+    const int o = offset(h);
+    const Split4 r = split4(_mm256_load_pd(gh.bin + o), v.bins);
+    const Split4 l = split4(_mm256_load_pd(gh.level + o), v.levels);
+    const __m256d sine = _mm256_load_pd(gh.sine + o);
+    range[h] = _mm256_load_pd(gh.r + o);
+    const __m256d flag = _mm256_or_pd(
+        _mm256_or_pd(_mm256_cmp_pd(u2[h], _mm256_set1_pd(0.0025), _CMP_NLT_UQ),
+                     _mm256_cmp_pd(_mm256_mul_pd(sine, sine), _mm256_set1_pd(0.0625), _CMP_NLT_UQ)),
+        _mm256_cmp_pd(range[h], _mm256_setzero_pd(), _CMP_NGT_UQ));
+    out[h].scalar = narrow(flag);
+    out[h].index = _mm_add_epi32(_mm_add_epi32(_mm_mullo_epi32(l.i0, _mm_set1_epi32(v.level_stride)),
+                                               _mm_mullo_epi32(r.i0, _mm_set1_epi32(v.beams))),
+                                 b[h].i0);
+    out[h].tl = _mm256_cvtpd_ps(l.t);
+    out[h].tr = _mm256_cvtpd_ps(r.t);
+    out[h].tb = _mm256_cvtpd_ps(b[h].t);
+  }
+  for (int h = 0; h < kHalves; ++h) {
+    if (v.up_to_last) {
+      const __m256d last0 = gather4(v.last, b[h].i0);
+      const __m256d last1 = gather4(v.last + 1, b[h].i0);
+      const __m256d limit = _mm256_add_pd(last0, _mm256_mul_pd(_mm256_sub_pd(last1, last0), b[h].t));
+      const __m256d in_front = _mm256_cmp_pd(range[h], limit, _CMP_LT_OQ);
+      out[h].free = _mm256_cvtpd_ps(_mm256_and_pd(in_front, _mm256_set1_pd(static_cast<double>(v.free_delta))));
+    } else {
+      out[h].free = _mm_set1_ps(v.free_const);
+    }
+  }
+}
+
 SONARMAP_AVX2 inline __m256 lerp8(__m256 a, __m256 b, __m256 t) { return _mm256_add_ps(a, _mm256_mul_ps(_mm256_sub_ps(b, a), t)); }
 
 SONARMAP_AVX2 inline __m256d asin4(__m256d s) {
@@ -262,6 +329,38 @@ SONARMAP_AVX2 bool laneValuesAvx2(const LaneTensor& v, const LaneGeometry& g, bo
   return !_mm256_testz_si256(scalar, scalar);
 }
 
+// laneValuesAvx2 for kGroups groups at once (halves(): their chains side by side).
+template <int kGroups>
+SONARMAP_AVX2 bool laneValuesBatchAvx2(const LaneTensor& v, const LaneGeometry* const* g, bool uniform, float uniform_value,
+                                       LaneValues* out) {
+  Half h[2 * kGroups];
+  halves<2 * kGroups>(v, g, h);
+  __m256 value[kGroups];
+  if (uniform) {
+    for (int k = 0; k < kGroups; ++k) value[k] = _mm256_set1_ps(uniform_value);
+  } else {
+    const int dl = v.levels > 1 ? v.level_stride : 0, dr = v.bins > 1 ? v.beams : 0;
+    __m256 lower[kGroups];
+    for (int k = 0; k < kGroups; ++k)
+      lower[k] = plane(v.data, _mm256_set_m128i(h[2 * k + 1].index, h[2 * k].index), dr,
+                       _mm256_set_m128(h[2 * k + 1].tb, h[2 * k].tb), _mm256_set_m128(h[2 * k + 1].tr, h[2 * k].tr));
+    for (int k = 0; k < kGroups; ++k) {
+      const __m256i idx = _mm256_add_epi32(_mm256_set_m128i(h[2 * k + 1].index, h[2 * k].index), _mm256_set1_epi32(dl));
+      const __m256 upper = plane(v.data, idx, dr, _mm256_set_m128(h[2 * k + 1].tb, h[2 * k].tb),
+                                 _mm256_set_m128(h[2 * k + 1].tr, h[2 * k].tr));
+      value[k] = lerp8(lower[k], upper, _mm256_set_m128(h[2 * k + 1].tl, h[2 * k].tl));
+    }
+  }
+  bool flagged = false;
+  for (int k = 0; k < kGroups; ++k) {
+    _mm256_store_ps(out[k].delta, _mm256_add_ps(value[k], _mm256_set_m128(h[2 * k + 1].free, h[2 * k].free)));
+    const __m256i scalar = _mm256_set_m128i(h[2 * k + 1].scalar, h[2 * k].scalar);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(out[k].scalar), scalar);
+    flagged |= !_mm256_testz_si256(scalar, scalar);
+  }
+  return flagged;
+}
+
 }  // namespace
 
 bool laneValuesAvailable() {
@@ -271,6 +370,17 @@ bool laneValuesAvailable() {
 
 bool laneValues(const LaneTensor& v, const LaneGeometry& g, bool uniform, float uniform_value, LaneValues& out) {
   return laneValuesAvx2(v, g, uniform, uniform_value, out);
+}
+
+bool laneValuesBatch(const LaneTensor& v, const LaneGeometry* const* g, int count, bool uniform, float uniform_value,
+                     LaneValues* out) {
+  static_assert(kBatch == 4, "one instantiation per batch size below");
+  switch (count) {
+    case 1: return laneValuesAvx2(v, *g[0], uniform, uniform_value, out[0]);
+    case 2: return laneValuesBatchAvx2<2>(v, g, uniform, uniform_value, out);
+    case 3: return laneValuesBatchAvx2<3>(v, g, uniform, uniform_value, out);
+    default: return laneValuesBatchAvx2<4>(v, g, uniform, uniform_value, out);
+  }
 }
 
 bool laneGeometryFast(const LaneParams& q, double px, double py, double pz, double dx, double dy, double dz,
@@ -288,6 +398,11 @@ int laneApply(const float* delta, const LaneGeometry& g, float* voxels, float oc
 bool laneValuesAvailable() { return false; }
 bool laneValues(const LaneTensor&, const LaneGeometry&, bool, float, LaneValues& out) {
   for (int i = 0; i < kLanes; ++i) out.scalar[i] = 1;
+  return true;
+}
+bool laneValuesBatch(const LaneTensor&, const LaneGeometry* const*, int count, bool, float, LaneValues* out) {
+  for (int k = 0; k < count; ++k)
+    for (int i = 0; i < kLanes; ++i) out[k].scalar[i] = 1;
   return true;
 }
 int laneApply(const float*, const LaneGeometry&, float*, float, float, float, float) { return 0; }

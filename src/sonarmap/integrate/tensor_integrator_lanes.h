@@ -7,7 +7,8 @@
 //     compensation — AVX2 gathers (when the CPU has AVX2), the trilinear interpolation in float.
 //     Lanes whose coordinates fall outside the ranges of the series used here (elevations beyond
 //     |sin| 0.25, a voxel more than 0.05 rad from its beam's bearing, a centre at the sonar's origin)
-//     are flagged, and the caller evaluates them with the scalar code.
+//     are flagged, and the caller evaluates them with the scalar code. laneValuesBatch does the same
+//     for up to kBatch groups with their dependent gather chains interleaved.
 // Equivalence with the scalar path and the reference integrator: tests/integrator_test.cpp.
 #include <cstdint>
 
@@ -82,6 +83,15 @@ bool laneValuesAvailable();
 // one value `uniform_value` over these voxels (only the free space varies). Returns whether any lane
 // is flagged (LaneValues::scalar).
 bool laneValues(const LaneTensor& v, const LaneGeometry& g, bool uniform, float uniform_value, LaneValues& out);
+
+// Groups evaluated side by side by laneValuesBatch.
+constexpr int kBatch = 4;
+
+// laneValues of `count` (1 … kBatch) groups g[0 … count), into out[0 … count): the same values as
+// one laneValues call per group, with the groups' dependent gather chains interleaved so that their
+// latencies overlap. Returns whether any lane of any group is flagged.
+bool laneValuesBatch(const LaneTensor& v, const LaneGeometry* const* g, int count, bool uniform, float uniform_value,
+                     LaneValues* out);
 
 // The map's voxel update (OccupancyMap::update after TensorIntegrator's limitLoss) of the kLanes
 // consecutive voxels at `voxels` whose lanes are inside: a voxel at or above `occupied` loses at most
