@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates docs/configuration.md from the code's defaults (`sonarmap config --defaults`), so the
-# reference cannot drift: test script.config_reference fails when the file is out of date.
+# reference cannot drift: test script.config_reference fails when the file is out of date. Also the
+# config fuzzer's seed of the defaults (fuzz/corpus/config/defaults.yaml), so it seeds every key.
 # Usage: bash scripts/config_reference.sh [SONARMAP_BINARY]   (default ./build/bin/sonarmap)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,3 +21,6 @@ SONARMAP="${1:-./build/bin/sonarmap}"
   echo '```'
 } >docs/configuration.md.tmp
 mv docs/configuration.md.tmp docs/configuration.md
+mkdir -p fuzz/corpus/config
+"$SONARMAP" config --defaults >fuzz/corpus/config/defaults.yaml.tmp
+mv fuzz/corpus/config/defaults.yaml.tmp fuzz/corpus/config/defaults.yaml
