@@ -1,13 +1,17 @@
 // ESDF and planner on the simulated scenarios (one core: tbb::global_control 1 thread).
 //
 //   BM_EsdfIncremental/<scenario>/<voxel mm>/<local radius m>/<max negative distance mm, 0 = default>
+//                     [/<images, 0 = all>]
 //       maps the scenario frame by frame (io::runMapping, untimed) and times EsdfMap::update after
-//       every frame; one iteration = the whole mission. Counters: median and worst frame (ms, wall
+//       every frame (image); one iteration = the whole mission, or its first <images> images (the
+//       bridge at 0.1 m: the whole mission takes 5.8 GB and ~10 min to map, so its benchmarks take
+//       the first kBridgeImages images, the same frames as the whole mission's beginning). Counters: median and worst frame (ms, wall
 //       clock and CPU time of this thread), changed voxels per second (class changes + newly
 //       allocated voxels / ESDF wall time, and / its CPU time), raised and lowered voxels per frame,
 //       the ESDF's bytes per voxel at the end (EsdfMap::memoryBytes / voxels).
-//   BM_EsdfBatch/<scenario>   EsdfMap::rebuild of the whole 0.1 m map (lakebed: 3 iterations,
-//       bridge: 1); voxels per second of wall clock and of this thread's CPU time (median).
+//   BM_EsdfBatch/<scenario>/<threads>   EsdfMap::rebuild on that many TBB threads of the whole 0.1 m map (lakebed: 3 iterations; bridge:
+//       the map of its first kBridgeImages images, 1 iteration); voxels per second of wall clock and
+//       of this thread's and the process's CPU time (median; the process's counts TBB's workers too).
 //   BM_PlanBridge             the bridge passage of docs/esdf_planning.md on that ESDF.
 // The datasets are simulated once into $TMPDIR/sonarmap_bench_<scenario> (seconds; kept for reuse).
 // Heavy: run these alone, e.g. --benchmark_filter=Esdf.
@@ -18,8 +22,10 @@
 #include <chrono>
 #include <ctime>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
+#include <utility>
 
 #include "sonarmap/esdf/esdf_map.h"
 #include "sonarmap/io/dataset.h"
@@ -63,6 +69,25 @@ double threadCpuSeconds() {
   return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
+// The bridge's benchmarks at 0.1 m map its first 40 images (20 pings of each sonar, the first 30 m of
+// the approach with the pylons and the berm in view) of 124: the whole mission takes 5.8 GB and ~10 min.
+constexpr int kBridgeImages = 40;
+
+// Stops io::runMapping after `images` images (0 = never): its stop_requested is polled once before each
+// image is read.
+std::function<bool()> stopAfter(int images) {
+  if (images <= 0) return {};
+  auto polled = std::make_shared<int>(0);
+  return [polled, images] { return (*polled)++ >= images; };
+}
+
+// CPU time of the whole process (s; every thread): with TBB's workers, the work rebuild() did in all.
+double processCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
@@ -74,6 +99,7 @@ void BM_EsdfIncremental(benchmark::State& state, const std::string& scenario) {
   esdf::EsdfConfig ec;
   ec.local_radius = static_cast<double>(state.range(1));
   if (state.range(2) > 0) ec.max_negative_distance = static_cast<double>(state.range(2)) / 1000.0;
+  const int images = state.range(3) > 0 ? static_cast<int>(state.range(3)) : 0;
   const io::Dataset& d = dataset(scenario);
   for (auto _ : state) {
     std::optional<esdf::EsdfMap> field;
@@ -81,6 +107,7 @@ void BM_EsdfIncremental(benchmark::State& state, const std::string& scenario) {
     std::vector<double> frame_s, frame_cpu_s;
     std::uint64_t changed = 0, raised = 0, lowered = 0, checked = 0;
     io::MappingRunOptions options;
+    options.stop_requested = stopAfter(images);
     options.on_frame = [&](const map::OccupancyMap& m, const io::FrameRecord& f, const Pose& pose) {
       const auto t0 = std::chrono::steady_clock::now();
       const double c0 = threadCpuSeconds();
@@ -115,47 +142,61 @@ void BM_EsdfIncremental(benchmark::State& state, const std::string& scenario) {
     state.counters["worst_frame_cpu_ms"] = 1e3 * *std::max_element(frame_cpu_s.begin(), frame_cpu_s.end());
     state.counters["changed_Mvoxels_per_cpu_s"] = static_cast<double>(changed) / cpu_total / 1e6;
     state.counters["bytes_per_voxel"] = static_cast<double>(field->memoryBytes()) / static_cast<double>(field->layer().voxelCount());
+    state.counters["pending_blocks_at_end"] = static_cast<double>(field->pendingBlocks());  // local radius: deferred
   }
 }
 BENCHMARK_CAPTURE(BM_EsdfIncremental, lakebed, std::string("lakebed"))
-    ->Args({100, 0, 0})->Args({100, 0, 5000})->Args({50, 0, 0})->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
+    ->Args({100, 0, 0, 0})->Args({100, 0, 5000, 0})->Args({50, 0, 0, 0})->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_EsdfIncremental, bridge, std::string("bridge"))
-    ->Args({100, 0, 0})->Args({100, 10, 0})->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
+    ->Args({100, 0, 0, kBridgeImages})->Args({100, 10, 0, kBridgeImages})->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
 
-// A scenario's map at 0.1 m with its track, built once.
-const io::MappingResult& scenarioMap(const std::string& scenario) {
-  static std::map<std::string, io::MappingResult> cache;
-  auto it = cache.find(scenario);
-  if (it == cache.end()) it = cache.emplace(scenario, io::runMapping(dataset(scenario), mappingConfig(scenario, 0.1))).first;
+// A scenario's map at 0.1 m with its track, of its first `images` images (0 = all), built once.
+const io::MappingResult& scenarioMap(const std::string& scenario, int images) {
+  static std::map<std::pair<std::string, int>, io::MappingResult> cache;
+  const auto key = std::make_pair(scenario, images);
+  auto it = cache.find(key);
+  if (it == cache.end()) {
+    io::MappingRunOptions options;
+    options.stop_requested = stopAfter(images);
+    it = cache.emplace(key, io::runMapping(dataset(scenario), mappingConfig(scenario, 0.1), {}, options)).first;
+  }
   return it->second;
 }
 
 void BM_EsdfBatch(benchmark::State& state, const std::string& scenario) {
-  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
-  const io::MappingResult& b = scenarioMap(scenario);
+  tbb::global_control threads(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(state.range(0)));
+  const io::MappingResult& b = scenarioMap(scenario, scenario == "bridge" ? kBridgeImages : 0);
   std::uint64_t voxels = 0, lowered = 0;
-  std::vector<double> cpu_s;
+  std::vector<double> cpu_s, wall_s, process_cpu_s;
   for (auto _ : state) {
     esdf::EsdfMap field(b.map, {});
     for (size_t i = 1; i < b.track.size(); ++i) field.addTrackSegment(b.track[i - 1], b.track[i]);
-    const double c0 = threadCpuSeconds();
+    const double c0 = threadCpuSeconds(), p0 = processCpuSeconds();
+    const auto t0 = std::chrono::steady_clock::now();
     const esdf::EsdfUpdateStats st = field.rebuild();
+    wall_s.push_back(secondsSince(t0));
     cpu_s.push_back(threadCpuSeconds() - c0);
+    process_cpu_s.push_back(processCpuSeconds() - p0);
     voxels = st.changed_voxels;
     lowered = st.lowered_voxels;
   }
   state.counters["lowered_per_voxel"] = static_cast<double>(lowered) / static_cast<double>(voxels);
   state.counters["voxels"] = static_cast<double>(voxels);
   state.counters["voxels_per_s"] = benchmark::Counter(static_cast<double>(voxels), benchmark::Counter::kIsIterationInvariantRate);
-  // rebuild() alone (the track and the construction excluded), CPU time of this thread.
+  // rebuild() alone (the track and the construction excluded): CPU time of this thread (with more than
+  // one thread only the calling thread's share), of the whole process (every thread: the work), wall.
   state.counters["rebuild_cpu_ms"] = 1e3 * median(cpu_s);
   state.counters["voxels_per_cpu_s"] = static_cast<double>(voxels) / median(cpu_s);
+  state.counters["rebuild_process_cpu_ms"] = 1e3 * median(process_cpu_s);
+  state.counters["voxels_per_process_cpu_s"] = static_cast<double>(voxels) / median(process_cpu_s);
+  state.counters["rebuild_wall_ms"] = 1e3 * median(wall_s);
+  state.counters["voxels_per_wall_s"] = static_cast<double>(voxels) / median(wall_s);
 }
-BENCHMARK_CAPTURE(BM_EsdfBatch, lakebed, std::string("lakebed"))->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK_CAPTURE(BM_EsdfBatch, bridge, std::string("bridge"))->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_EsdfBatch, lakebed, std::string("lakebed"))->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK_CAPTURE(BM_EsdfBatch, bridge, std::string("bridge"))->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 void BM_PlanBridge(benchmark::State& state) {
-  const io::MappingResult& b = scenarioMap("bridge");
+  const io::MappingResult& b = scenarioMap("bridge", 0);  // the whole mission: the passage lies beyond the first images
   esdf::EsdfMap field(b.map, {});
   for (size_t i = 1; i < b.track.size(); ++i) field.addTrackSegment(b.track[i - 1], b.track[i]);
   field.rebuild();

@@ -2,7 +2,8 @@
 # ThreadSanitizer run of the streaming engine: builds only the core, the engine and its concurrency
 # tests (sonarmap_engine_stress: tests/mapper_stress_test.cpp, tests/mapping_run_stress_test.cpp for
 # engine/mapping_run.cpp, tests/node_facade_test.cpp for the ROS node's Mapper + ESDF + planner, which
-# needs no ROS) with -fsanitize=thread, then runs them; any reported race fails.
+# needs no ROS, tests/esdf_parallel_test.cpp for the ESDF's TBB-parallel batch rebuild) with
+# -fsanitize=thread, then runs them; any reported race fails.
 # Environment: BUILD_DIR (build-tsan), JOBS, TSAN_REPEAT (3: runs of the test, each a new interleaving).
 set -euo pipefail
 cd "$(dirname "$0")/.."

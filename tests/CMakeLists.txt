@@ -29,8 +29,10 @@ endif()
 # The engine's concurrency tests alone, on the core and the engine only: scripts/tsan.sh builds just
 # this target under ThreadSanitizer (the same tests also run in sonarmap_tests): the Mapper's stress
 # test, runMapping with its callbacks (engine/mapping_run.cpp), and the occupancy server's Mapper +
-# ESDF + planner (ros/node/mapper_facade.cpp, no ROS needed).
+# ESDF + planner (ros/node/mapper_facade.cpp, no ROS needed), and the ESDF's parallel batch
+# (esdf_parallel_test.cpp).
 add_executable(sonarmap_engine_stress EXCLUDE_FROM_ALL mapper_stress_test.cpp mapping_run_stress_test.cpp node_facade_test.cpp
+                                                       esdf_parallel_test.cpp
                                                        ${PROJECT_SOURCE_DIR}/ros/node/mapper_facade.cpp)
 target_link_libraries(sonarmap_engine_stress PRIVATE sonarmap::engine GTest::gtest GTest::gtest_main)
 target_include_directories(sonarmap_engine_stress PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/ros/node)

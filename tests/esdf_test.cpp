@@ -425,6 +425,54 @@ TEST_P(RandomMaps, WaveMarksNeedNoResetWhenTheEpochsWrap) {
   }
 }
 
+// The class pass (EsdfMap::changedClasses) compares the occupancy with per-block class bits, 64 voxels
+// at a time, and handles only the voxels whose class changed: after every update every voxel's stored
+// class must equal the plain per-voxel rule (EsdfMap::isObstacle: classify() and the track). Block
+// sizes 2 (8 voxels: a partial word), 4 (one word) and 8; voxels exactly at ±τ, between the
+// thresholds, with log-odds but no observation; the track added midway; then the brute force.
+TEST_P(RandomMaps, StoredClassesEqualThePlainRuleOfEveryVoxel) {
+  for (const int n : {2, 4, 8}) {
+    SCOPED_TRACE("block size " + std::to_string(n));
+    std::mt19937 rng(71 + static_cast<unsigned>(n));
+    map::OccupancyMapConfig mc = smallMap();
+    mc.block_size = n;
+    map::OccupancyMap m(mc);
+    EsdfConfig cfg;
+    cfg.max_distance = 1.0;
+    configure(cfg);
+    cfg.track_radius = 0.4;
+    EsdfMap e(m, cfg);
+    const float tau = m.occupiedLogOdds();
+    const std::vector<map::OccupancyVoxel> kinds = {{4.0f, 3}, {-4.0f, 3}, {0.0f, 0}, {tau, 1}, {-tau, 1},
+                                                   {0.5f * tau, 2}, {4.0f, 0}, {-4.0f, 0}};
+    const int extent = 16;  // voxels per axis
+    std::vector<std::pair<Vec3, Vec3>> track;
+    for (int frame = 0; frame < 10; ++frame) {
+      std::vector<Index3> touched;
+      const int flips = frame == 0 ? extent * extent * extent : 200;
+      for (int k = 0; k < flips; ++k) {
+        const Index3 v = frame == 0 ? Index3(k % extent, (k / extent) % extent, k / (extent * extent))
+                                    : Index3(static_cast<std::int64_t>(rng() % extent), static_cast<std::int64_t>(rng() % extent),
+                                             static_cast<std::int64_t>(rng() % extent));
+        m.layer().allocateVoxel(v) = kinds[rng() % kinds.size()];
+        touched.push_back(m.layer().voxelToBlock(v));
+      }
+      if (frame == 4) {
+        track.push_back({Vec3(0.3, 0.3, 0.3), Vec3(3.5, 2.0, 1.5)});
+        e.addTrackSegment(track.back().first, track.back().second);
+      }
+      e.update(touched);
+      size_t voxels = 0, wrong = 0;
+      e.layer().forEachVoxel([&](const Index3& v, const esdf::EsdfVoxel& x) {
+        ++voxels;
+        wrong += x.obstacle() != e.isObstacle(v);
+      });
+      EXPECT_EQ(wrong, 0u) << "frame " << frame << ": of " << voxels << " voxels";
+    }
+    compareWithBruteForce(e, m, track, "block size " + std::to_string(n));
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(UnknownIsOccupied, RandomMaps, ::testing::Combine(::testing::Bool(), ::testing::Bool()), [](const auto& p) {
   return std::string(std::get<0>(p.param) ? "UnknownOccupied" : "UnknownFree") + (std::get<1>(p.param) ? "NegativeCapped" : "NegativeFull");
 });

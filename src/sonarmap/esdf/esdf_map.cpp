@@ -2,10 +2,17 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 #include <tuple>
+
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 namespace sonarmap::esdf {
 
@@ -41,7 +48,7 @@ EsdfMap::EsdfMap(const map::OccupancyMap& occupancy, const EsdfConfig& config)
   max_neg_dist2_ = static_cast<std::int32_t>(std::floor(neg_cells * neg_cells));
   while ((1 << shift_) < layer_.blockSize()) ++shift_;
   const int n = layer_.blockSize();
-  scratch_.resize(static_cast<size_t>(n) * static_cast<size_t>(n) * static_cast<size_t>(n));
+  scratch_.assign(static_cast<size_t>(n) * static_cast<size_t>(n) * static_cast<size_t>(n), 0u);
   size_t k = 0;
   for (int dz = -1; dz <= 1; ++dz)
     for (int dy = -1; dy <= 1; ++dy)
@@ -87,6 +94,9 @@ std::uint32_t EsdfMap::allocate(const Index3& bi) {
   Block& block = layer_.allocateBlock(bi);
   for (EsdfVoxel& e : block.voxels()) e.setObstacle(virtualClass());
   Slot s{&block, block.data(), bi, {}};
+  const size_t words = (block.voxels().size() + 63) / 64;
+  s.obstacle_bits.assign(words, virtualClass() ? ~std::uint64_t{0} : 0);
+  s.track_bits.assign(words, 0);
   s.neighbours.fill(kNoSlot);
   s.neighbours[kSelf] = id;
   for (int bz = -1; bz <= 1; ++bz)
@@ -184,11 +194,13 @@ void EsdfMap::addTrackSegment(const Vec3& a, const Vec3& b) {
         if ((c - (a + t * ab)).squaredNorm() > r * r) continue;
         const Index3 bi = layer_.voxelToBlock(v);
         if (!slot_of_.count(bi)) fresh_.insert(bi);
-        Block* block = slots_[allocate(bi)].block;
+        Slot& s = slots_[allocate(bi)];
         const Index3 l = layer_.voxelToLocal(v);
-        EsdfVoxel& e = block->at(static_cast<int>(l.x()), static_cast<int>(l.y()), static_cast<int>(l.z()));
+        const auto local = static_cast<std::uint32_t>(l.x() | (l.y() << shift_) | (l.z() << (2 * shift_)));
+        EsdfVoxel& e = s.voxels[local];
         if (!e.onTrack()) {
           e.flags |= EsdfVoxel::kOnTrack;
+          s.track_bits[local >> 6] |= std::uint64_t{1} << (local & 63u);
           dirty_.insert(bi);
         }
       }
@@ -242,19 +254,19 @@ void EsdfMap::queueShell(std::uint32_t slot, std::vector<Item>& cleared) {
                 cleared.push_back({ns, l, EsdfVoxel::kNone});
               } else {
                 u.mark = queued_mark_;
-                push(ns, l, u.dist2());
+                push(ns, l, u.dist2(), active_);
               }
             }
       }
 }
 
-void EsdfMap::push(std::uint32_t slot, std::uint32_t local, std::int32_t d2) {
+void EsdfMap::push(std::uint32_t slot, std::uint32_t local, std::int32_t d2, std::vector<std::uint32_t>& activated) {
   if (by_block_) {
     Slot& s = slots_[slot];
     s.queue.push_back(local);
     if (!s.active) {
       s.active = true;
-      active_.push_back(slot);
+      activated.push_back(slot);
     }
     return;
   }
@@ -278,7 +290,7 @@ void EsdfMap::push(std::uint32_t slot, std::uint32_t local, std::int32_t d2) {
 // A cleared voxel with a value is queued for the lower wave, which offers it to its neighbours: so of
 // two adjacent cleared voxels of different classes one seed suffices (the inside of a new block is
 // seeded that way), and cleared voxels pass the pulled values on among themselves.
-void EsdfMap::raiseAndSeed(std::vector<Item>& cleared, bool raise) {
+void EsdfMap::raiseAndSeed(std::vector<Item>& cleared, bool raise, std::vector<std::uint32_t>& activated) {
   const bool virtual_cls = virtualClass();
   std::vector<Item>& validated = validated_;
   for (size_t head = 0; head < cleared.size(); ++head) {
@@ -324,13 +336,13 @@ void EsdfMap::raiseAndSeed(std::vector<Item>& cleared, bool raise) {
     });
     if (best == EsdfVoxel::kNone) continue;
     self.setParent(bx, by, bz);
-    push(item.slot, item.local, best);
+    push(item.slot, item.local, best, activated);
   }
 }
 
 // A voxel offers its parent to same-class neighbours and itself to other-class ones; an improved
 // neighbour is queued again (and its expanded mark reset).
-void EsdfMap::expand(std::uint32_t slot, std::uint32_t local, EsdfUpdateStats& stats) {
+void EsdfMap::expand(std::uint32_t slot, std::uint32_t local, std::uint64_t& lowered, std::vector<std::uint32_t>& activated) {
   EsdfVoxel& self = voxel(slot, local);
   self.mark = expanded_mark_;
   const bool cls = self.obstacle();
@@ -349,9 +361,9 @@ void EsdfMap::expand(std::uint32_t slot, std::uint32_t local, EsdfUpdateStats& s
       if (o.d2 >= w.dist2()) return;
       w.setParent(-o.dx, -o.dy, -o.dz);
     }
-    ++stats.lowered_voxels;
+    ++lowered;
     w.mark = Epoch::kNone;
-    push(ns, nl, w.dist2());
+    push(ns, nl, w.dist2(), activated);
   });
 }
 
@@ -365,7 +377,7 @@ void EsdfMap::lower(EsdfUpdateStats& stats) {
       const Item item = bucket[i];  // a copy: pushes into this bucket may reallocate it
       const EsdfVoxel& self = voxel(item.slot, item.local);
       if (self.dist2() != item.d2 || self.mark == expanded_mark_) continue;
-      expand(item.slot, item.local, stats);
+      expand(item.slot, item.local, stats.lowered_voxels, active_);
     }
     bucket.clear();
   }
@@ -381,20 +393,65 @@ void EsdfMap::lowerByBlock(EsdfUpdateStats& stats) {
     round.swap(active_);
     active_.clear();
     std::sort(round.begin(), round.end());
-    for (const std::uint32_t slot : round) {
-      slots_[slot].active = false;
-      for (size_t i = 0; i < slots_[slot].queue.size(); ++i) {
-        const std::uint32_t local = slots_[slot].queue[i];  // pushes may reallocate the queue
-        if (voxel(slot, local).mark == expanded_mark_) continue;
-        expand(slot, local, stats);
-      }
-      std::vector<std::uint32_t>().swap(slots_[slot].queue);
-    }
+    for (const std::uint32_t slot : round) expandBlock(slot, stats.lowered_voxels, active_);
   }
 }
 
+void EsdfMap::expandBlock(std::uint32_t slot, std::uint64_t& lowered, std::vector<std::uint32_t>& activated) {
+  slots_[slot].active = false;
+  for (size_t i = 0; i < slots_[slot].queue.size(); ++i) {
+    const std::uint32_t local = slots_[slot].queue[i];  // pushes may reallocate the queue
+    if (voxel(slot, local).mark == expanded_mark_) continue;
+    expand(slot, local, lowered, activated);
+  }
+  std::vector<std::uint32_t>().swap(slots_[slot].queue);
+}
+
+void EsdfMap::lowerBySlabs(int axis, std::int64_t width, EsdfUpdateStats& stats) {
+  struct PerThread {
+    std::uint64_t lowered = 0;
+    std::vector<std::uint32_t> activated;
+  };
+  tbb::enumerable_thread_specific<PerThread> per_thread;
+  std::vector<std::uint32_t> round;
+  // Per phase (even, odd slab), the slabs as ranges of `round` (sorted by slab, then by slot).
+  std::array<std::vector<std::pair<size_t, size_t>>, 2> phases;
+  const auto slab = [&](std::uint32_t slot) {
+    const std::int64_t c = slots_[slot].index[axis];
+    return c >= 0 ? c / width : -((-c + width - 1) / width);  // floor division
+  };
+  while (!active_.empty()) {
+    round.swap(active_);
+    active_.clear();
+    std::sort(round.begin(), round.end(), [&](std::uint32_t a, std::uint32_t b) { return std::pair(slab(a), a) < std::pair(slab(b), b); });
+    for (auto& p : phases) p.clear();
+    for (size_t i = 0; i < round.size();) {
+      size_t j = i + 1;
+      while (j < round.size() && slab(round[j]) == slab(round[i])) ++j;
+      phases[static_cast<size_t>(slab(round[i]) & 1)].emplace_back(i, j);
+      i = j;
+    }
+    for (const auto& phase : phases) {
+      if (phase.empty()) continue;
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, phase.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+        PerThread& t = per_thread.local();
+        for (size_t k = r.begin(); k != r.end(); ++k)
+          for (size_t i = phase[k].first; i < phase[k].second; ++i) expandBlock(round[i], t.lowered, t.activated);
+      });
+      // The order of active_ does not matter (the next round sorts it), and each block's queue was
+      // filled by one thread only during the phase (the blocks around it are in its slab or in slabs of
+      // other phases).
+      for (PerThread& t : per_thread) {
+        active_.insert(active_.end(), t.activated.begin(), t.activated.end());
+        t.activated.clear();
+      }
+    }
+  }
+  for (const PerThread& t : per_thread) stats.lowered_voxels += t.lowered;
+}
+
 void EsdfMap::propagate(std::vector<Item>& cleared, bool raise, EsdfUpdateStats& stats) {
-  raiseAndSeed(cleared, raise);
+  raiseAndSeed(cleared, raise, active_);
   if (raise) stats.raised_voxels += cleared.size();
   lower(stats);
   // The validated voxels are not expanded (the cleared ones pulled from them): their queued mark must
@@ -414,48 +471,94 @@ EsdfUpdateStats EsdfMap::rebuild() {
     if (!occupancy_->layer().findBlock(bi)) order.push_back(bi);
   std::sort(order.begin(), order.end(), lexLess);
   beginWave();
+  // Allocation touches the hash maps: serial. Then every pass works on its own block (parallel).
   std::vector<std::uint32_t> slots;
+  std::vector<const map::OccupancyVoxel*> occupancy_voxels;
   slots.reserve(order.size());
-  size_t obstacles = 0, total = 0;
+  occupancy_voxels.reserve(order.size());
+  size_t total = 0;
   for (const Index3& bi : order) {
-    const std::uint32_t slot = allocate(bi);
-    slots.push_back(slot);
-    std::vector<EsdfVoxel>& voxels = slots_[slot].block->voxels();
+    slots.push_back(allocate(bi));
     const auto* occupancy_block = occupancy_->layer().findBlock(bi);  // same block size: same local index
-    for (size_t local = 0; local < voxels.size(); ++local) {
-      EsdfVoxel& e = voxels[local];
-      e.setObstacle(classOf(occupancy_block ? &occupancy_block->voxels()[local] : nullptr, &e));
-      clear(e);
-      obstacles += e.obstacle();
-    }
-    total += voxels.size();
-    ++stats.blocks_checked;
+    occupancy_voxels.push_back(occupancy_block ? occupancy_block->voxels().data() : nullptr);
+    total += slots_[slots.back()].block->voxels().size();
   }
+  stats.blocks_checked = slots.size();
+  const size_t obstacles = tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, slots.size()), size_t{0},
+      [&](const tbb::blocked_range<size_t>& r, size_t count) {
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+          const std::uint32_t slot = slots[i];
+          EsdfVoxel* voxels = slots_[slot].voxels;
+          const auto n = static_cast<std::uint32_t>(slots_[slot].block->voxels().size());
+          for (std::uint32_t local = 0; local < n; ++local) {
+            EsdfVoxel& e = voxels[local];
+            setClass(slot, local, classOf(occupancy_voxels[i] ? occupancy_voxels[i] + local : nullptr, &e));
+            clear(e);
+            count += e.obstacle();
+          }
+        }
+        return count;
+      },
+      [](size_t a, size_t b) { return a + b; });
   // Seeds: of two adjacent voxels of different classes, one seeded voxel suffices (the lower wave
   // offers it to the other), so only the voxels of the rarer class are scanned — plus, when that is
   // the unallocated space's class, the other class's voxels on faces towards unallocated blocks,
   // whose other-class neighbours there are never expanded.
   const bool seed_class = obstacles * 2 <= total;
   const bool border_too = seed_class == virtualClass();
-  std::vector<Item> all;
-  for (const std::uint32_t slot : slots) {
+  const auto seedsOf = [&](std::uint32_t slot, std::vector<Item>& seeds) {
     const Slot& s = slots_[slot];
     const bool open = border_too && std::find(s.neighbours.begin(), s.neighbours.end(), kNoSlot) != s.neighbours.end();
     const std::vector<EsdfVoxel>& voxels = s.block->voxels();
     for (size_t local = 0; local < voxels.size(); ++local) {
       const auto l = static_cast<std::uint32_t>(local);
-      if (voxels[local].obstacle() == seed_class || (open && onBlockFace(l))) all.push_back({slot, l, EsdfVoxel::kNone});
+      if (voxels[local].obstacle() == seed_class || (open && onBlockFace(l))) seeds.push_back({slot, l, EsdfVoxel::kNone});
     }
-  }
+  };
   stats.changed_voxels = total;
   dirty_.clear();
   fresh_.clear();
-  // No raise wave: every voxel was reset. In FIFO order (one bucket): with every boundary voxel seeded
-  // at once, nearest first would sweep the whole map once per squared distance (measured 1.6× the
-  // CPU time of FIFO); the FIFO wave stays near its seeds.
-  nearest_first_ = false;
-  propagate(all, false, stats);
-  nearest_first_ = true;
+  if (!by_block_) {
+    // The reference order: one FIFO (one bucket), serial. With every boundary voxel seeded at once,
+    // nearest first would sweep the whole map once per squared distance (measured 1.6× the CPU time of
+    // FIFO); the FIFO wave stays near its seeds. No raise wave: every voxel was reset.
+    std::vector<Item> all;
+    for (const std::uint32_t slot : slots) seedsOf(slot, all);
+    nearest_first_ = false;
+    propagate(all, false, stats);
+    nearest_first_ = true;
+    return stats;
+  }
+  // Each block seeds its own voxels into its own queue (reading only its neighbours' classes, which no
+  // pass changes now), then the lower wave by slabs.
+  struct PerThread {
+    std::vector<Item> seeds;
+    std::vector<std::uint32_t> activated;
+  };
+  tbb::enumerable_thread_specific<PerThread> per_thread;
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, slots.size()), [&](const tbb::blocked_range<size_t>& r) {
+    PerThread& t = per_thread.local();
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      t.seeds.clear();
+      seedsOf(slots[i], t.seeds);
+      raiseAndSeed(t.seeds, false, t.activated);
+    }
+  });
+  for (const PerThread& t : per_thread) active_.insert(active_.end(), t.activated.begin(), t.activated.end());
+  // Slabs across the map's longest axis (in blocks): the most slabs to share among the threads.
+  Index3 lo = Index3::Constant(std::numeric_limits<std::int64_t>::max()), hi = -lo;
+  for (const std::uint32_t slot : slots) {
+    lo = lo.cwiseMin(slots_[slot].index);
+    hi = hi.cwiseMax(slots_[slot].index);
+  }
+  // Slabs of 1/16 of that extent (at least 2 blocks): 8 per phase to share among the threads, wide
+  // enough that most blocks' neighbours are in their own slab (expanded soon after, still in the cache:
+  // slabs of one block cost ~20 % more CPU on one thread than the serial order, measured).
+  int axis = 0;
+  if (!slots.empty()) (hi - lo).maxCoeff(&axis);
+  const std::int64_t width = slots.empty() ? 2 : std::max<std::int64_t>(2, (hi[axis] - lo[axis] + 16) / 16);
+  lowerBySlabs(axis, width, stats);
   return stats;
 }
 
@@ -467,6 +570,43 @@ EsdfUpdateStats EsdfMap::update(const std::vector<Index3>& touched_blocks, const
 }
 
 EsdfUpdateStats EsdfMap::flushPending() { return process(true, std::nullopt); }
+
+// An old block with its occupancy: only the voxels whose class changed (about 1 %) go on, found 64 at a
+// time against the block's class bits, without a branch on the voxel data (classify()'s branches
+// mispredicted on the mixed classes of a touched block) and without loading the ESDF voxels (until
+// round 6 their flags were read: half of this pass's bytes). The same classes as classOf().
+std::uint32_t EsdfMap::changedClasses(const Slot& slot, const map::OccupancyVoxel* occupancy) {
+  const float tau = occupancy_->occupiedLogOdds();
+  const bool unknown_is_obstacle = virtualClass();
+  const auto count = static_cast<std::uint32_t>(slot.block->voxels().size());
+  std::uint32_t candidates = 0;
+  for (std::uint32_t base = 0; base < count; base += 64) {
+    const std::uint32_t len = std::min<std::uint32_t>(64, count - base);
+    const map::OccupancyVoxel* o = occupancy + base;
+    // One byte (0 or 1) per voxel first (a loop the compiler vectorises), then 8 bytes into 8 bits at
+    // a time: the multiplication moves byte i's low bit to bit 56 + i (bytes read little-endian).
+    static_assert(std::endian::native == std::endian::little);
+    alignas(8) std::uint8_t cls[64] = {};
+    for (std::uint32_t j = 0; j < len; ++j) {
+      const bool observed = o[j].observations != 0;
+      const bool occupied = observed & (o[j].log_odds >= tau), free = observed & (o[j].log_odds <= -tau);
+      cls[j] = static_cast<std::uint8_t>(unknown_is_obstacle ? !free : occupied);
+    }
+    std::uint64_t bits = 0;
+    for (std::uint32_t k = 0; k < 8; ++k) {
+      std::uint64_t eight;
+      std::memcpy(&eight, cls + 8 * k, 8);
+      bits |= ((eight * 0x0102040810204080ull) >> 56) << (8 * k);
+    }
+    const std::uint64_t mask = len == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << len) - 1;
+    std::uint64_t diff = ((bits & ~slot.track_bits[base >> 6]) ^ slot.obstacle_bits[base >> 6]) & mask;
+    while (diff != 0) {
+      scratch_[candidates++] = base + static_cast<std::uint32_t>(__builtin_ctzll(diff));
+      diff &= diff - 1;
+    }
+  }
+  return candidates;
+}
 
 EsdfUpdateStats EsdfMap::process(bool everywhere, const std::optional<Vec3>& vehicle) {
   EsdfUpdateStats stats;
@@ -500,32 +640,16 @@ EsdfUpdateStats EsdfMap::process(bool everywhere, const std::optional<Vec3>& veh
     ++stats.blocks_checked;
     std::vector<EsdfVoxel>& voxels = slots_[slot].block->voxels();
     const map::OccupancyVoxel* occupancy_voxels = occupancy_block ? occupancy_block->voxels().data() : nullptr;
-    // An old block with its occupancy: first only the voxels whose class changed (about 1 %), found
-    // without a branch on the voxel data (classify()'s branches mispredicted on the mixed classes of
-    // a touched block); the same classes as classOf().
-    std::uint32_t candidates = static_cast<std::uint32_t>(voxels.size());
+    // An old block with its occupancy: only the voxels whose class changed (changedClasses).
     const bool compacted = !fresh && occupancy_voxels;
-    if (compacted) {
-      candidates = 0;
-      const float tau = occupancy_->occupiedLogOdds();
-      const bool unknown_is_obstacle = virtualClass();
-      for (std::uint32_t local = 0; local < voxels.size(); ++local) {
-        const map::OccupancyVoxel& o = occupancy_voxels[local];
-        const EsdfVoxel& e = voxels[local];
-        const bool observed = o.observations != 0;
-        const bool occupied = observed & (o.log_odds >= tau), free = observed & (o.log_odds <= -tau);
-        const bool cls = (unknown_is_obstacle ? !free : occupied) & !e.onTrack();
-        scratch_[candidates] = local;
-        candidates += cls != e.obstacle();
-      }
-    }
+    const std::uint32_t candidates = compacted ? changedClasses(slots_[slot], occupancy_voxels) : static_cast<std::uint32_t>(voxels.size());
     for (std::uint32_t k = 0; k < candidates; ++k) {
       const std::uint32_t local = compacted ? scratch_[k] : k;
       EsdfVoxel& e = voxels[local];
       const bool cls = classOf(occupancy_voxels ? &occupancy_voxels[local] : nullptr, &e);
       const bool class_changed = cls != (fresh ? virtualClass() : e.obstacle());
       if (!fresh && !class_changed) continue;
-      e.setObstacle(cls);
+      setClass(slot, local, cls);
       clear(e);
       ++stats.changed_voxels;
       // A new block's voxel of the class it had while unallocated changes no parent elsewhere: it
@@ -548,7 +672,9 @@ std::size_t EsdfMap::memoryBytes() const {
     return count * (sizeof(Index3) + value + 2 * sizeof(void*)) + buckets * sizeof(void*);
   };
   std::size_t bytes = slots_.capacity() * sizeof(Slot);
-  for (const Slot& s : slots_) bytes += s.block->voxels().capacity() * sizeof(EsdfVoxel) + sizeof(Block) + s.queue.capacity() * sizeof(std::uint32_t);
+  for (const Slot& s : slots_)
+    bytes += s.block->voxels().capacity() * sizeof(EsdfVoxel) + sizeof(Block) + s.queue.capacity() * sizeof(std::uint32_t) +
+             (s.obstacle_bits.capacity() + s.track_bits.capacity()) * sizeof(std::uint64_t);
   bytes += nodes(layer_.blockCount(), sizeof(void*), layer_.blocks().bucket_count());
   bytes += nodes(slot_of_.size(), sizeof(std::uint32_t), slot_of_.bucket_count());
   bytes += nodes(dirty_.size(), 0, dirty_.bucket_count()) + nodes(fresh_.size(), 0, fresh_.bucket_count());

@@ -33,7 +33,8 @@
 // EsdfConfig::reference_order keeps the plain order (nearest first by squared distance
 // incrementally, one FIFO in batch) to test against. Both end at a fixed point.
 //
-// Not thread-safe; queries are const and may run concurrently with each other.
+// Not thread-safe; queries are const and may run concurrently with each other. rebuild() runs its
+// passes on TBB's threads (its result does not depend on their number; tests/esdf_parallel_test.cpp).
 #include <array>
 #include <cstdint>
 #include <unordered_map>
@@ -190,6 +191,11 @@ class EsdfMap {
     Index3 index;
     std::array<std::uint32_t, 27> neighbours;  // [(dx+1) + 3 (dy+1) + 9 (dz+1)]; kNoSlot: unallocated
     std::vector<std::uint32_t> queue = {};  // the lower wave's voxels to expand here (by block)
+    // The voxels' classes (EsdfVoxel::obstacle()) and track bits, 64 voxels per word (bit j of word w:
+    // local index 64 w + j): the class pass compares the occupancy's classes with these instead of
+    // loading the 8-byte voxels (a 64th of their bytes). Kept equal to the voxels' flags (setClass).
+    std::vector<std::uint64_t> obstacle_bits = {};
+    std::vector<std::uint64_t> track_bits = {};
     bool active = false;                    // in active_
   };
   // A voxel in a wave: its block's slot, its linear index there, and (lower wave) the squared
@@ -216,6 +222,17 @@ class EsdfMap {
   std::uint32_t allocate(const Index3& block);  // the block's slot, allocating it (virtual class) if new
   std::uint32_t findSlot(const Index3& block) const;
   EsdfVoxel& voxel(std::uint32_t slot, std::uint32_t local) { return slots_[slot].voxels[local]; }
+  // Sets the voxel's class in its flags and in its block's obstacle_bits.
+  void setClass(std::uint32_t slot, std::uint32_t local, bool obstacle) {
+    Slot& s = slots_[slot];
+    s.voxels[local].setObstacle(obstacle);
+    const std::uint64_t bit = std::uint64_t{1} << (local & 63u);
+    std::uint64_t& word = s.obstacle_bits[local >> 6];
+    word = obstacle ? (word | bit) : (word & ~bit);
+  }
+  // The class pass of one old block: the local indices whose class (occupancy + track) differs from
+  // the stored one, into scratch_; returns their count.
+  std::uint32_t changedClasses(const Slot& slot, const map::OccupancyVoxel* occupancy);
   bool onBlockFace(std::uint32_t local) const;
   template <class Fn>
   void forEachNeighbour(std::uint32_t slot, std::uint32_t local, Fn&& fn);
@@ -238,11 +255,20 @@ class EsdfMap {
   // 1. From the cleared voxels in `cleared` (when `raise`: spreading to every voxel whose parent changed
   //    class), seeding the boundary; 2. the lower wave.
   void propagate(std::vector<Item>& cleared, bool raise, EsdfUpdateStats& stats);
-  void raiseAndSeed(std::vector<Item>& cleared, bool raise);
+  // `activated` collects the slots whose queue became non-empty (by block; active_ when serial).
+  void raiseAndSeed(std::vector<Item>& cleared, bool raise, std::vector<std::uint32_t>& activated);
   void lower(EsdfUpdateStats& stats);
   void lowerByBlock(EsdfUpdateStats& stats);
-  void expand(std::uint32_t slot, std::uint32_t local, EsdfUpdateStats& stats);
-  void push(std::uint32_t slot, std::uint32_t local, std::int32_t d2);
+  // rebuild()'s lower wave, block by block, on TBB's threads: each round's blocks in slabs of `width`
+  // (≥ 2) block indices along `axis`, the even slabs in parallel, then the odd ones, each slab's blocks
+  // in order. Two blocks of different slabs of one phase are ≥ width + 1 ≥ 3 blocks apart, so the
+  // 3 × 3 × 3 blocks that one block's expansions read and write are disjoint from the other's: no
+  // locks, and the result does not depend on the number of threads or their interleaving.
+  void lowerBySlabs(int axis, std::int64_t width, EsdfUpdateStats& stats);
+  // Expands the block's queue until it is empty.
+  void expandBlock(std::uint32_t slot, std::uint64_t& lowered, std::vector<std::uint32_t>& activated);
+  void expand(std::uint32_t slot, std::uint32_t local, std::uint64_t& lowered, std::vector<std::uint32_t>& activated);
+  void push(std::uint32_t slot, std::uint32_t local, std::int32_t d2, std::vector<std::uint32_t>& activated);
   void beginWave();
   // The voxels of allocated blocks that touch the new block `slot` (its one-voxel shell): a valid
   // one passes its value into the block (queued); one whose parent has its own class now is cleared
