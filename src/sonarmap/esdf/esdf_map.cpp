@@ -33,6 +33,54 @@ int neighbourIndex(int bx, int by, int bz) { return (bx + 1) + 3 * (by + 1) + 9 
 
 bool lexLess(const Index3& a, const Index3& b) { return std::tie(a.z(), a.y(), a.x()) < std::tie(b.z(), b.y(), b.x()); }
 
+// The classes (bit j = 1: obstacle) of the `len` ≤ 64 occupancy voxels at `o`, by the rule of
+// EsdfMap::classOf without the track: one byte (0 or 1) per voxel first (a loop the compiler
+// vectorises; classify()'s branches mispredicted on the mixed classes of a touched block), then 8
+// bytes into 8 bits at a time: the multiplication moves byte i's low bit to bit 56 + i (bytes read
+// little-endian). Bits from `len` on are 0.
+std::uint64_t occupancyClassBits(const map::OccupancyVoxel* o, std::uint32_t len, float tau, bool unknown_is_obstacle) {
+  static_assert(std::endian::native == std::endian::little);
+  alignas(8) std::uint8_t cls[64] = {};
+  for (std::uint32_t j = 0; j < len; ++j) {
+    const bool observed = o[j].observations != 0;
+    const bool occupied = observed & (o[j].log_odds >= tau), free = observed & (o[j].log_odds <= -tau);
+    cls[j] = static_cast<std::uint8_t>(unknown_is_obstacle ? !free : occupied);
+  }
+  std::uint64_t bits = 0;
+  for (std::uint32_t k = 0; k < 8; ++k) {
+    std::uint64_t eight;
+    std::memcpy(&eight, cls + 8 * k, 8);
+    bits |= ((eight * 0x0102040810204080ull) >> 56) << (8 * k);
+  }
+  return bits;
+}
+
+std::uint64_t lowBits(std::uint32_t len) { return len >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << len) - 1; }
+
+// Every one of a block's `count` voxels gets its class (the occupancy's, 64 at a time, or the
+// unallocated class without an occupancy block; free on the track) in its flags and in the block's
+// obstacle bits, and is reset (no parent, the wave's cleared mark); returns the number of obstacle
+// voxels. The same classes as EsdfMap::classOf. Writes only this block.
+size_t resetClasses(EsdfVoxel* voxels, std::uint32_t count, const std::uint64_t* track_bits, std::uint64_t* obstacle_bits,
+                    const map::OccupancyVoxel* occupancy, float tau, bool unknown_is_obstacle, Epoch cleared) {
+  size_t obstacles = 0;
+  for (std::uint32_t base = 0; base < count; base += 64) {
+    const std::uint32_t len = std::min<std::uint32_t>(64, count - base);
+    std::uint64_t bits = occupancy ? occupancyClassBits(occupancy + base, len, tau, unknown_is_obstacle)
+                                   : (unknown_is_obstacle ? lowBits(len) : 0);
+    bits &= ~track_bits[base >> 6];
+    obstacle_bits[base >> 6] = bits;
+    obstacles += static_cast<size_t>(std::popcount(bits));
+    for (std::uint32_t j = 0; j < len; ++j) {
+      EsdfVoxel& e = voxels[base + j];
+      e.setObstacle(((bits >> j) & 1u) != 0);
+      e.resetParent();
+      e.mark = cleared;
+    }
+  }
+  return obstacles;
+}
+
 }  // namespace
 
 EsdfMap::EsdfMap(const map::OccupancyMap& occupancy, const EsdfConfig& config)
@@ -484,19 +532,14 @@ EsdfUpdateStats EsdfMap::rebuild() {
     total += slots_[slots.back()].block->voxels().size();
   }
   stats.blocks_checked = slots.size();
+  const float tau = occupancy_->occupiedLogOdds();
   const size_t obstacles = tbb::parallel_reduce(
       tbb::blocked_range<size_t>(0, slots.size()), size_t{0},
       [&](const tbb::blocked_range<size_t>& r, size_t count) {
         for (size_t i = r.begin(); i != r.end(); ++i) {
-          const std::uint32_t slot = slots[i];
-          EsdfVoxel* voxels = slots_[slot].voxels;
-          const auto n = static_cast<std::uint32_t>(slots_[slot].block->voxels().size());
-          for (std::uint32_t local = 0; local < n; ++local) {
-            EsdfVoxel& e = voxels[local];
-            setClass(slot, local, classOf(occupancy_voxels[i] ? occupancy_voxels[i] + local : nullptr, &e));
-            clear(e);
-            count += e.obstacle();
-          }
+          Slot& s = slots_[slots[i]];
+          count += resetClasses(s.voxels, static_cast<std::uint32_t>(s.block->voxels().size()), s.track_bits.data(),
+                                s.obstacle_bits.data(), occupancy_voxels[i], tau, virtualClass(), cleared_mark_);
         }
         return count;
       },
@@ -582,23 +625,8 @@ std::uint32_t EsdfMap::changedClasses(const Slot& slot, const map::OccupancyVoxe
   std::uint32_t candidates = 0;
   for (std::uint32_t base = 0; base < count; base += 64) {
     const std::uint32_t len = std::min<std::uint32_t>(64, count - base);
-    const map::OccupancyVoxel* o = occupancy + base;
-    // One byte (0 or 1) per voxel first (a loop the compiler vectorises), then 8 bytes into 8 bits at
-    // a time: the multiplication moves byte i's low bit to bit 56 + i (bytes read little-endian).
-    static_assert(std::endian::native == std::endian::little);
-    alignas(8) std::uint8_t cls[64] = {};
-    for (std::uint32_t j = 0; j < len; ++j) {
-      const bool observed = o[j].observations != 0;
-      const bool occupied = observed & (o[j].log_odds >= tau), free = observed & (o[j].log_odds <= -tau);
-      cls[j] = static_cast<std::uint8_t>(unknown_is_obstacle ? !free : occupied);
-    }
-    std::uint64_t bits = 0;
-    for (std::uint32_t k = 0; k < 8; ++k) {
-      std::uint64_t eight;
-      std::memcpy(&eight, cls + 8 * k, 8);
-      bits |= ((eight * 0x0102040810204080ull) >> 56) << (8 * k);
-    }
-    const std::uint64_t mask = len == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << len) - 1;
+    const std::uint64_t bits = occupancyClassBits(occupancy + base, len, tau, unknown_is_obstacle);
+    const std::uint64_t mask = lowBits(len);
     std::uint64_t diff = ((bits & ~slot.track_bits[base >> 6]) ^ slot.obstacle_bits[base >> 6]) & mask;
     while (diff != 0) {
       scratch_[candidates++] = base + static_cast<std::uint32_t>(__builtin_ctzll(diff));
@@ -640,24 +668,37 @@ EsdfUpdateStats EsdfMap::process(bool everywhere, const std::optional<Vec3>& veh
     ++stats.blocks_checked;
     std::vector<EsdfVoxel>& voxels = slots_[slot].block->voxels();
     const map::OccupancyVoxel* occupancy_voxels = occupancy_block ? occupancy_block->voxels().data() : nullptr;
+    if (fresh) {
+      // Every voxel is new: all get their class and are reset, 64 at a time; only those not of the
+      // class they had while unallocated start waves. A new block's voxel of the class it had while
+      // unallocated changes no parent elsewhere: it only needs its own value, which the lower wave
+      // brings from its changed neighbours and from the valid voxels around the block (queueShell).
+      Slot& s = slots_[slot];
+      const auto count = static_cast<std::uint32_t>(voxels.size());
+      resetClasses(s.voxels, count, s.track_bits.data(), s.obstacle_bits.data(), occupancy_voxels, occupancy_->occupiedLogOdds(),
+                   virtualClass(), cleared_mark_);
+      stats.changed_voxels += count;
+      for (std::uint32_t base = 0; base < count; base += 64) {
+        const std::uint64_t unallocated_class = virtualClass() ? lowBits(std::min<std::uint32_t>(64, count - base)) : 0;
+        for (std::uint64_t other = s.obstacle_bits[base >> 6] ^ unallocated_class; other != 0; other &= other - 1)
+          changed.push_back({slot, base + static_cast<std::uint32_t>(__builtin_ctzll(other)), EsdfVoxel::kNone});
+      }
+      fresh_slots.push_back(slot);
+      continue;
+    }
     // An old block with its occupancy: only the voxels whose class changed (changedClasses).
-    const bool compacted = !fresh && occupancy_voxels;
+    const bool compacted = occupancy_voxels != nullptr;
     const std::uint32_t candidates = compacted ? changedClasses(slots_[slot], occupancy_voxels) : static_cast<std::uint32_t>(voxels.size());
     for (std::uint32_t k = 0; k < candidates; ++k) {
       const std::uint32_t local = compacted ? scratch_[k] : k;
       EsdfVoxel& e = voxels[local];
       const bool cls = classOf(occupancy_voxels ? &occupancy_voxels[local] : nullptr, &e);
-      const bool class_changed = cls != (fresh ? virtualClass() : e.obstacle());
-      if (!fresh && !class_changed) continue;
+      if (cls == e.obstacle()) continue;
       setClass(slot, local, cls);
       clear(e);
       ++stats.changed_voxels;
-      // A new block's voxel of the class it had while unallocated changes no parent elsewhere: it
-      // only needs its own value, which the lower wave brings from its changed neighbours and from
-      // the valid voxels around the block (queueShell): it stays out of the list.
-      if (class_changed) changed.push_back({slot, static_cast<std::uint32_t>(local), EsdfVoxel::kNone});
+      changed.push_back({slot, local, EsdfVoxel::kNone});
     }
-    if (fresh) fresh_slots.push_back(slot);
   }
   // After every class is final: the voxels around the new blocks (the new blocks' own faces did this
   // through 26 neighbours each, ~35 k visits per block, for mostly unknown blocks with nothing to pass).
