@@ -12,7 +12,10 @@ cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSONARMAP
       -DSONARMAP_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build "$BUILD_DIR" --target sonarmap_engine_stress -j "${JOBS:-$(nproc)}"
 # halt_on_error: the first race fails the run; the suppressions name only uninstrumented libraries.
-export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$PWD/scripts/tsan.supp ${TSAN_OPTIONS:-}"
+# history_size=7: the longest access history, so that a TBB worker's earlier write keeps its stack (with
+# the default, ESDF rebuild()'s merge of its workers' results after parallel_for was reported against a
+# worker write "failed to restore the stack", which the libtbb suppression cannot match).
+export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 history_size=7 suppressions=$PWD/scripts/tsan.supp ${TSAN_OPTIONS:-}"
 # NodeFacade.EsdfStaysWithinTheMemoryBound is one thread driving 60 frames and 19 ESDF rebuilds (a
 # minute under TSan, nothing concurrent): the ordinary and ASan builds run it.
 "$BUILD_DIR/tests/sonarmap_engine_stress" --gtest_repeat="${TSAN_REPEAT:-3}" --gtest_brief=1 \
