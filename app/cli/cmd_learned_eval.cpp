@@ -387,12 +387,24 @@ nlohmann::json evalAris(const EvalCommand& c, std::ostream& md) {
   }
   md << "\n";
   md << "Return detector of `sonarmap map` on the Cartesian images (rows as range bands; default pooling; first row = the defaults):\n\n"
-     << "| threshold_sigmas | object pixels kept | wall pixels kept | background removed (all) | background removed (inside fan) |\n"
+     << "| threshold_sigmas (or setting) | object pixels kept | wall pixels kept | background removed (all) | background removed (inside fan) |\n"
      << "|---|---|---|---|---|\n";
+  // The sigma sweep, then the optional steps (docs/detection.md §9): the outward envelope alone and
+  // the setting chosen on the DIDSON frames (configs/didson_first_return.yaml).
+  std::vector<std::pair<std::string, PreprocessConfig>> rows;
   for (double k : sigmaSweep(c.detector_sigmas)) {
     PreprocessConfig pre;
     pre.detection.detector = DetectorKind::kNoiseFloor;  // these rows are the noise-floor detector, whatever the default
     pre.detection.threshold_sigmas = k;
+    std::ostringstream name;
+    name << k << (k == PreprocessConfig{}.detection.threshold_sigmas ? " (default)" : "");
+    rows.emplace_back(name.str(), pre);
+  }
+  const double k0 = PreprocessConfig{}.detection.threshold_sigmas;
+  const EchoSetting outward{k0, false, 0.0, DetectionConfig{}.echo_gap_rows, 0}, didson{4.0, false, 0.9, 2, 8};
+  rows.emplace_back(describe(outward), preprocessFor(outward));
+  rows.emplace_back(describe(didson) + " (configs/didson_first_return.yaml)", preprocessFor(didson));
+  for (const auto& [row_name, pre] : rows) {
     long ok = 0, wk = 0, br = 0, bfr = 0;
     for (size_t n = 0; n < im.size(); ++n) {
       const PolarImage det = detectorMask(im[n], pre);
@@ -406,9 +418,10 @@ nlohmann::json evalAris(const EvalCommand& c, std::ostream& md) {
       }
     }
     auto frac = [](long a, long b) { return b ? static_cast<double>(a) / static_cast<double>(b) : 0.0; };
-    md << "| " << k << (k == PreprocessConfig{}.detection.threshold_sigmas ? " (default)" : "") << " | " << pct(frac(ok, objects))
+    md << "| " << row_name << " | " << pct(frac(ok, objects))
        << " | " << pct(frac(wk, walls)) << " | " << pct(frac(br, bg)) << " | " << pct(frac(bfr, bg_fan)) << " |\n";
-    out["detector"].push_back({{"threshold_sigmas", k},
+    out["detector"].push_back({{"setting", row_name},
+                               {"threshold_sigmas", pre.detection.threshold_sigmas},
                                {"object_kept", frac(ok, objects)},
                                {"wall_kept", frac(wk, walls)},
                                {"background_removed", frac(br, bg)},
