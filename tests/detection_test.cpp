@@ -207,6 +207,37 @@ TEST(Detection, BandStatisticsEqualThePlainNthElementPercentiles) {
     }
 }
 
+TEST(Detection, BandsWithoutSpreadBoundNoOtherBand) {
+  // A blanked near field (the first 2 bands all 0, as sonars blank their first rows and a fan image is
+  // black outside the fan), then Rayleigh noise: the blank bands' threshold (0) bounded every band
+  // through the envelope, and every noise pixel was a return. Now the envelope is the brute-force
+  // minimum over the bands with spread only.
+  PolarImage im = rayleighNoise(240, 128, 4.0, 21);
+  for (int r = 0; r < 30; ++r)
+    for (int c = 0; c < 128; ++c) im.at(r, c) = 0.0f;
+  for (const bool both_ways : {true, false}) {
+    DetectionConfig c = adaptive();
+    c.envelope_from_farther_bands = both_ways;
+    c.band_rows = 15;  // odd: each band's centre (r0 + 7) is a row
+    const NoiseProfile p = estimateNoiseProfile(im, c);
+    ASSERT_EQ(p.band_scale[0], 0.0);
+    ASSERT_EQ(p.band_threshold[0], 0.0);
+    for (int b = 0; b < 16; ++b) {
+      double expected = std::numeric_limits<double>::infinity();
+      for (int o = 2; o < 16; ++o)
+        if (both_ways || o <= b) expected = std::min(expected, p.band_threshold[static_cast<size_t>(o)] * std::pow(1.1, std::abs(b - o)));
+      if (b < 2 && !both_ways) expected = 0.0;  // nothing nearer bounds the blank bands: their own threshold
+      EXPECT_NEAR(p.row_threshold[static_cast<size_t>(15 * b + 7)], expected, 1e-9 * (1.0 + expected))
+          << "band " << b << (both_ways ? " both ways" : " outward");
+    }
+    long noise_found = 0;
+    const PolarImage d = detectReturns(im, c);
+    for (int r = 45; r < 240; ++r)
+      for (int col = 0; col < 128; ++col) noise_found += d.at(r, col) != 0.0f;
+    EXPECT_LT(static_cast<double>(noise_found) / (195.0 * 128.0), 1e-3);  // k = 3 on Rayleigh noise with a neighbour: ~1e-4
+  }
+}
+
 TEST(Detection, ZerosAreNeverReturnsAndConfigIsChecked) {
   EXPECT_EQ(detectReturns(PolarImage(64, 32), adaptive()).countNonZero(), 0u);
   DetectionConfig bad;

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 #include <iterator>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 
@@ -226,11 +227,20 @@ NoiseProfile estimateNoiseProfile(const PolarImage& image, const DetectionConfig
   }
   // Lower envelope of bounded log-slope: two passes (forward, backward) of T_b ← min(T_b, g·T_b±1)
   // give exactly min over b' of T_b' · g^|b − b'|; the forward pass alone gives the min over b' ≤ b.
-  std::vector<double> t = out.band_threshold;
+  // A band without spread (P90 = P50: blanked rows, the black outside a fan, a band of over 90 %
+  // zeros) measures no noise: its threshold m + k·0 = m (often 0) would otherwise bound every other
+  // band's through the envelope, and a blanked near field made every non-zero pixel of the frame a
+  // return. Such bands take no part in the envelope (+inf), and get their own threshold back only
+  // where no band with spread bounds them.
+  const double kNone = std::numeric_limits<double>::infinity();
+  std::vector<double> t(out.band_threshold.size());
+  for (size_t b = 0; b < t.size(); ++b) t[b] = out.band_scale[b] > 0.0 ? out.band_threshold[b] : kNone;
   const double g = config.max_band_ratio;
   for (int b = 1; b < bands; ++b) t[static_cast<size_t>(b)] = std::min(t[static_cast<size_t>(b)], g * t[static_cast<size_t>(b - 1)]);
   if (config.envelope_from_farther_bands)
     for (int b = bands - 2; b >= 0; --b) t[static_cast<size_t>(b)] = std::min(t[static_cast<size_t>(b)], g * t[static_cast<size_t>(b + 1)]);
+  for (size_t b = 0; b < t.size(); ++b)
+    if (t[b] == kNone) t[b] = out.band_threshold[b];
   // Per row: linear between band centres, constant beyond the outer centres.
   auto centre = [&](int b) {
     const int r0 = b * config.band_rows, r1 = std::min(rows, r0 + config.band_rows);

@@ -18,7 +18,9 @@
 //      that is far too high. Noise levels change slowly with range (receiver gain curves), echoes do
 //      not, so the threshold profile is replaced by its lower envelope of bounded log-slope:
 //          T'_b = min over b' of T_b' · g^|b − b'|,  g = max_band_ratio
-//      A band's threshold can then exceed that of a band d bands away by at most g^d.
+//      A band's threshold can then exceed that of a band d bands away by at most g^d. Bands without
+//      spread (P90 = P50: blanked rows, the black outside a fan) measure no noise and bound no other
+//      band; they keep their own threshold only where no band with spread bounds them.
 //   4. A pixel is a candidate iff its intensity is > T of its band (interpolated between band
 //      centres) and > 0: an all-zero band yields no returns.
 //   5. Echoes of surfaces are extended (several range bins and beams, after pooling too); noise
