@@ -14,16 +14,12 @@
 #include "sonarmap/image/detection.h"
 #include "sonarmap/image/preprocess.h"
 
+#include "noise_images.h"
+
 namespace sonarmap {
 namespace {
 
-PolarImage rayleighNoise(int rows, int cols, double sigma, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  PolarImage im(rows, cols);
-  for (float& v : im.data()) v = static_cast<float>(sigma * std::sqrt(-2.0 * std::log(1.0 - u(rng))));
-  return im;
-}
+using test::rayleighNoise;
 
 // The noise-floor detector (not the default yet, see detection.h).
 DetectionConfig adaptive() {

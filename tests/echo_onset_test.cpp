@@ -16,18 +16,13 @@
 #include "sonarmap/image/detection.h"
 #include "sonarmap/image/preprocess.h"
 #include "sonarmap/io/png_image.h"
+#include "noise_images.h"
 #include "test_data.h"
 
 namespace sonarmap {
 namespace {
 
-PolarImage rayleighNoise(int rows, int cols, double sigma, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  PolarImage im(rows, cols);
-  for (float& v : im.data()) v = static_cast<float>(sigma * std::sqrt(-2.0 * std::log(1.0 - u(rng))));
-  return im;
-}
+using test::rayleighNoise;
 
 int firstReturnRow(const PolarImage& mask, int col) {
   for (int r = 0; r < mask.rows(); ++r)

@@ -21,13 +21,18 @@ namespace {
 namespace fs = std::filesystem;
 using map::Index3;
 
-// Two blocks of 8³ at 0.25 m: a free slab with one occupied voxel, beside a block left unknown (so
-// that it holds voxels deeper than the negative cap).
-map::OccupancyMap slabAndUnknownBlock() {
+// An empty map of 0.25 m voxels in blocks of 8³, small enough to reason about voxel by voxel.
+map::OccupancyMap smallMap() {
   map::OccupancyMapConfig mc;
   mc.voxel_size = 0.25;
   mc.block_size = 8;
-  map::OccupancyMap m(mc);
+  return map::OccupancyMap(mc);
+}
+
+// Two blocks of 8³ at 0.25 m: a free slab with one occupied voxel, beside a block left unknown (so
+// that it holds voxels deeper than the negative cap).
+map::OccupancyMap slabAndUnknownBlock() {
+  map::OccupancyMap m = smallMap();
   for (int z = 0; z < 8; ++z)
     for (int y = 0; y < 8; ++y)
       for (int x = 0; x < 8; ++x) m.layer().allocateVoxel(Index3(x, y, z)) = {z < 4 ? -4.0f : 0.0f, z < 4 ? 3u : 0u};
@@ -80,10 +85,7 @@ TEST(EsdfFile, RoundTripKeepsEveryVoxelAndTheBackgroundIsTheUnknownClassExtreme)
 // The slice's colours, on a field whose distances are known by construction: a wall x ≥ 2 m of
 // occupied voxels in free space (outside the blocks too: unknown is free here), so along x the distance is (wall − x) outside it and negative inside.
 TEST(EsdfFile, SliceColoursReachFullRedAtTheNegativeCapAndFullBlueAtMaxDistance) {
-  map::OccupancyMapConfig mc;
-  mc.voxel_size = 0.25;
-  mc.block_size = 8;
-  map::OccupancyMap m(mc);
+  map::OccupancyMap m = smallMap();
   for (int z = 0; z < 8; ++z)
     for (int y = 0; y < 8; ++y)
       for (int x = -16; x < 16; ++x) m.layer().allocateVoxel(Index3(x, y, z)) = {x >= 8 ? 4.0f : -4.0f, 3u};
