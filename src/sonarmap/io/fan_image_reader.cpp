@@ -39,8 +39,11 @@ FanImageReader::FanImageReader(const std::string& dir) : yaml_path_((fs::path(di
     throw YamlError(withLine(fan, fan_ctx) + ": give apex_row and apex_col together, or neither (the enclosing image)");
   has_apex_ = static_cast<bool>(fan["apex_row"]);
   if (has_apex_) {
-    apex_row_ = readDouble(fan, "apex_row", fan_ctx);
-    apex_col_ = readDouble(fan, "apex_col", fan_ctx);
+    geometry_.apex_row = readDouble(fan, "apex_row", fan_ctx);
+    geometry_.apex_col = readDouble(fan, "apex_col", fan_ctx);
+    geometry_.metres_per_pixel = metres_per_pixel_;
+  } else {
+    geometry_ = FanGeometry::enclosing(sonar_, metres_per_pixel_);  // once: it depends on no frame
   }
 
   frames_path_ = (fs::path(dir) / readString(root, "frames", yaml_path_, "frames.csv")).string();
@@ -56,16 +59,14 @@ FanImageReader::FanImageReader(const std::string& dir) : yaml_path_((fs::path(di
 }
 
 FanGeometry FanImageReader::geometryFor(int rows, int cols, const std::string& png) const {
-  FanGeometry g;
+  FanGeometry g = geometry_;
   if (has_apex_) {
-    g.rows = rows, g.cols = cols, g.apex_row = apex_row_, g.apex_col = apex_col_, g.metres_per_pixel = metres_per_pixel_;
-  } else {
-    g = FanGeometry::enclosing(sonar_, metres_per_pixel_);
-    if (g.rows != rows || g.cols != cols)
-      throw std::runtime_error(png + ": " + std::to_string(cols) + " × " + std::to_string(rows) +
-                               " pixels, but the fan of the sensor at fan.metres_per_pixel " + std::to_string(metres_per_pixel_) +
-                               " m needs exactly " + std::to_string(g.cols) + " × " + std::to_string(g.rows) + " (" +
-                               yaml_path_ + ": give fan.apex_row and fan.apex_col for another framing)");
+    g.rows = rows, g.cols = cols;
+  } else if (g.rows != rows || g.cols != cols) {
+    throw std::runtime_error(png + ": " + std::to_string(cols) + " × " + std::to_string(rows) +
+                             " pixels, but the fan of the sensor at fan.metres_per_pixel " + std::to_string(metres_per_pixel_) +
+                             " m needs exactly " + std::to_string(g.cols) + " × " + std::to_string(g.rows) + " (" +
+                             yaml_path_ + ": give fan.apex_row and fan.apex_col for another framing)");
   }
   try {
     g.validate();

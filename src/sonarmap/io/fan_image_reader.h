@@ -41,14 +41,15 @@ class FanImageReader : public SonarReader {
     std::string png;
     int line;  // in frames.csv, for errors
   };
-  // The fan geometry of an image of `rows` × `cols`; throws naming `png` if it does not fit fan.yaml.
+  // geometry_ for an image of `rows` × `cols`; throws naming `png` if it does not fit fan.yaml.
   FanGeometry geometryFor(int rows, int cols, const std::string& png) const;
 
   std::string yaml_path_, frames_path_;
   SonarDescription sonar_;
   double metres_per_pixel_ = 0.0;
   bool has_apex_ = false;
-  double apex_row_ = 0.0, apex_col_ = 0.0;
+  // With an apex: its apex and scale (each image gives rows and cols); without: the enclosing fan.
+  FanGeometry geometry_;
   std::vector<Entry> frames_;
   std::size_t next_ = 0;
 };
