@@ -137,6 +137,40 @@ TEST(ElevationAttribution, ConfigValidationNamesTheField) {
   EXPECT_THROW(c.validate(), std::invalid_argument);
 }
 
+// Four frames of isolated returns from poses that move and turn, integrated by the fast and the
+// reference integrator with `config` (each on its own map), and by the fast one with `other`: the
+// first two agree voxel for voxel; returns how many voxels `other` changed by more than 1e-3.
+size_t otherConfigChangesAfterFastEqualsReference(const Fixture& f, const TensorIntegratorConfig& config,
+                                                  const TensorIntegratorConfig& other) {
+  map::OccupancyMapConfig mc;
+  mc.voxel_size = 0.08;
+  mc.block_size = 8;
+  map::OccupancyMap fast(mc), ref(mc), plain(mc);
+  for (int k = 0; k < 4; ++k) {
+    PolarImage image(f.sonar.range_bins, f.sonar.beams);
+    for (int b = 0; b < f.sonar.beams; ++b) image.at(60 + (b * 3 + k * 7) % 30, b) = 150.0f;
+    const Pose pose = f.pose * Pose::FromRollPitchYaw(Vec3(0.1 * k, 0.05 * k, -0.03 * k), {0.05 * k, -0.08 * k, 0.1 * k});
+    TensorIntegrator(config).integrate(fast, f.sonar, pose, image);
+    integrateReference(config, ref, f.sonar, pose, image);
+    TensorIntegrator(other).integrate(plain, f.sonar, pose, image);
+  }
+  size_t compared = 0, differ = 0;
+  for (const auto& [index, block] : ref.layer().blocks()) {
+    const auto* a = fast.layer().findBlock(index);
+    const auto* p = plain.layer().findBlock(index);
+    EXPECT_NE(a, nullptr);
+    EXPECT_NE(p, nullptr);
+    if (a == nullptr || p == nullptr) return 0;
+    for (size_t i = 0; i < block->voxels().size(); ++i) {
+      EXPECT_NEAR(a->voxels()[i].log_odds, block->voxels()[i].log_odds, 1e-4);
+      compared += block->voxels()[i].observations > 0;
+      differ += std::abs(p->voxels()[i].log_odds - block->voxels()[i].log_odds) > 1e-3f;
+    }
+  }
+  EXPECT_GT(compared, 1000u);
+  return differ;
+}
+
 // Over several frames the map differs from A's: the fast and the reference integrator, each reading
 // its own map, still agree voxel for voxel.
 TEST(ElevationAttribution, FastIntegratorMatchesReferenceOverFrames) {
@@ -149,34 +183,9 @@ TEST(ElevationAttribution, FastIntegratorMatchesReferenceOverFrames) {
   // One isolated return per beam: the default noise-floor detector's neighbour test would reject
   // every one of them; this test is about the integrators, so the raw floor passes them all.
   config.preprocess.detection.detector = DetectorKind::kFloor;
-  map::OccupancyMapConfig mc;
-  mc.voxel_size = 0.08;
-  mc.block_size = 8;
-  map::OccupancyMap fast(mc), ref(mc), plain(mc);
   TensorIntegratorConfig off = config;
   off.elevation_attribution.enabled = false;
-  for (int k = 0; k < 4; ++k) {
-    PolarImage image(f.sonar.range_bins, f.sonar.beams);
-    for (int b = 0; b < f.sonar.beams; ++b) image.at(60 + (b * 3 + k * 7) % 30, b) = 150.0f;
-    const Pose pose = f.pose * Pose::FromRollPitchYaw(Vec3(0.1 * k, 0.05 * k, -0.03 * k), {0.05 * k, -0.08 * k, 0.1 * k});
-    TensorIntegrator(config).integrate(fast, f.sonar, pose, image);
-    integrateReference(config, ref, f.sonar, pose, image);
-    TensorIntegrator(off).integrate(plain, f.sonar, pose, image);
-  }
-  size_t compared = 0, differ = 0;
-  for (const auto& [index, block] : ref.layer().blocks()) {
-    const auto* a = fast.layer().findBlock(index);
-    const auto* p = plain.layer().findBlock(index);
-    ASSERT_NE(a, nullptr);
-    ASSERT_NE(p, nullptr);
-    for (size_t i = 0; i < block->voxels().size(); ++i) {
-      ASSERT_NEAR(a->voxels()[i].log_odds, block->voxels()[i].log_odds, 1e-4);
-      compared += block->voxels()[i].observations > 0;
-      differ += std::abs(p->voxels()[i].log_odds - block->voxels()[i].log_odds) > 1e-3f;
-    }
-  }
-  EXPECT_GT(compared, 1000u);
-  EXPECT_GT(differ, 100u);  // attribution changed the map (from the second frame on)
+  EXPECT_GT(otherConfigChangesAfterFastEqualsReference(f, config, off), 100u);  // attribution changed the map (from the second frame on)
 }
 
 // E_l = Π_{k≠l} (1 − P_d d_k π_k) / (1 − P_d d_k / 2), d_k = T_k / max T, recomputed here from the
@@ -324,35 +333,10 @@ TEST(ElevationAttribution, ExplainingAwayFastIntegratorMatchesReferenceOverFrame
   config.model.first_return_free_log_odds = 2.0;
   config.preprocess.downsample = 1;
   config.preprocess.detection.detector = DetectorKind::kFloor;  // isolated returns, as above
-  map::OccupancyMapConfig mc;
-  mc.voxel_size = 0.08;
-  mc.block_size = 8;
-  map::OccupancyMap fast(mc), ref(mc), plain(mc);
   TensorIntegratorConfig ratio = config;
   ratio.elevation_attribution.exponent = 4.0;
   ratio.elevation_attribution.detection_probability = 0.0;
-  for (int k = 0; k < 4; ++k) {
-    PolarImage image(f.sonar.range_bins, f.sonar.beams);
-    for (int b = 0; b < f.sonar.beams; ++b) image.at(60 + (b * 3 + k * 7) % 30, b) = 150.0f;
-    const Pose pose = f.pose * Pose::FromRollPitchYaw(Vec3(0.1 * k, 0.05 * k, -0.03 * k), {0.05 * k, -0.08 * k, 0.1 * k});
-    TensorIntegrator(config).integrate(fast, f.sonar, pose, image);
-    integrateReference(config, ref, f.sonar, pose, image);
-    TensorIntegrator(ratio).integrate(plain, f.sonar, pose, image);
-  }
-  size_t compared = 0, differ = 0;
-  for (const auto& [index, block] : ref.layer().blocks()) {
-    const auto* a = fast.layer().findBlock(index);
-    const auto* p = plain.layer().findBlock(index);
-    ASSERT_NE(a, nullptr);
-    ASSERT_NE(p, nullptr);
-    for (size_t i = 0; i < block->voxels().size(); ++i) {
-      ASSERT_NEAR(a->voxels()[i].log_odds, block->voxels()[i].log_odds, 1e-4);
-      compared += block->voxels()[i].observations > 0;
-      differ += std::abs(p->voxels()[i].log_odds - block->voxels()[i].log_odds) > 1e-3f;
-    }
-  }
-  EXPECT_GT(compared, 1000u);
-  EXPECT_GT(differ, 100u);  // explaining away is not the belief-ratio rule
+  EXPECT_GT(otherConfigChangesAfterFastEqualsReference(f, config, ratio), 100u);  // explaining away is not the belief-ratio rule
 }
 
 }  // namespace
