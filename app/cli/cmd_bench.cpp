@@ -4,6 +4,7 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <iomanip>
 #include <iostream>
@@ -29,6 +30,7 @@ struct BenchCommand {
   int survey = 0;  // > 0: the survey run instead of the suite
   std::string survey_csv;
   double survey_step = perf::SurveyOptions{}.step_m;
+  int survey_control = perf::SurveyOptions{}.control_every;
 };
 
 int runSurvey(const BenchCommand& c) {
@@ -39,6 +41,7 @@ int runSurvey(const BenchCommand& c) {
   if (c.options.poolings.size() > 1) throw std::invalid_argument("bench --survey: one --pooling at most");
   if (!c.options.poolings.empty()) s.pooling = c.options.poolings.front();
   s.step_m = c.survey_step;
+  s.control_every = c.survey_control;
   const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<size_t>(c.options.threads.front()));
   const auto frames = perf::runSurvey(s, [](int done, int total) {
     if (done % 500 == 0 || done == total) std::cerr << "bench: survey " << done << "/" << total << "\n";
@@ -50,19 +53,33 @@ int runSurvey(const BenchCommand& c) {
   const auto mib = [&](std::uint64_t bytes) { return static_cast<double>(bytes) / kMiB; };
   const auto residual = [&](const perf::SurveyFrame& f) { return mib(f.rss_bytes) - mib(f.block_bytes); };
   std::cout << "survey " << s.case_name << ", " << s.frames << " frames, " << s.step_m << " m per frame\n"
-            << "frames          median ms (wall)  median ms (cpu)  blocks at end   block MiB    RSS MiB  RSS-blocks MiB\n"
+            << "frames          median ms (wall)  median ms (cpu)  control ms (cpu)  survey/control  blocks at end   block MiB    RSS MiB  RSS-blocks MiB\n"
             << std::fixed;
+  // Windows by decades of map size; the control (perf/survey.h) divides the machine's load out.
+  std::vector<double> ratios;
   for (int lo = 1; lo <= s.frames; lo *= 10) {
     const int hi = std::min(s.frames, lo * 10 - 1);
-    std::vector<double> wall, cpu;
+    std::vector<double> wall, cpu, control;
     for (int i = lo; i <= hi; ++i) {
-      wall.push_back(frames[static_cast<size_t>(i - 1)].total_s * 1e3);
-      cpu.push_back(frames[static_cast<size_t>(i - 1)].cpu_s * 1e3);
+      const perf::SurveyFrame& f = frames[static_cast<size_t>(i - 1)];
+      wall.push_back(f.total_s * 1e3);
+      cpu.push_back(f.cpu_s * 1e3);
+      if (f.has_control) control.push_back(f.control_cpu_s * 1e3);
     }
+    const double ratio = perf::surveyToControlRatio(frames, lo, hi);
+    if (lo >= 10 && std::isfinite(ratio)) ratios.push_back(ratio);
     const perf::SurveyFrame& end = frames[static_cast<size_t>(hi - 1)];
     std::cout << std::setw(6) << lo << "-" << std::setw(6) << hi << std::setprecision(2) << std::setw(18) << perf::median(wall)
-              << std::setw(17) << perf::median(cpu) << std::setw(15) << end.blocks << std::setprecision(1) << std::setw(12)
+              << std::setw(17) << perf::median(cpu) << std::setw(18) << (control.empty() ? std::nan("") : perf::median(control))
+              << std::setw(16) << ratio << std::setw(15) << end.blocks << std::setprecision(1) << std::setw(12)
               << mib(end.block_bytes) << std::setw(11) << mib(end.rss_bytes) << std::setw(16) << residual(end) << "\n";
+  }
+  // Issue 12's criterion: the time per frame stays within ±10 % as the map grows from 10 frames on.
+  if (ratios.size() >= 2) {
+    const auto [lo_it, hi_it] = std::minmax_element(ratios.begin() + 1, ratios.end());
+    std::cout << std::setprecision(1) << "time per frame against the load control, from frames 10-99 on: " << std::showpos
+              << 100 * (*lo_it / ratios.front() - 1) << " % to " << 100 * (*hi_it / ratios.front() - 1) << " %" << std::noshowpos
+              << "\n";
   }
   // The long-run criterion (docs/long_run.md): memory grows only by the map's new blocks. The
   // baseline is the end of the first 10 frames, once the integrator's per-frame buffers, TBB's
@@ -120,6 +137,9 @@ const bool registered = registerCommand(
                      "(resident set against the map blocks' memory; docs/long_run.md)");
       sub.add_option("--survey-csv", c->survey_csv, "With --survey: every frame's time and map size as CSV (plot: scripts/plot_survey.py)");
       sub.add_option("--survey-step", c->survey_step, "With --survey: metres advanced per frame (default 0.05)");
+      sub.add_option("--survey-control", c->survey_control,
+                     "With --survey: every N frames also time the frame on a small control map (the survey's first 10 frames), "
+                     "so that the machine's load divides out of the survey/control ratio; 0 = off (default 5)");
       return [c] { return run(*c); };
     });
 

@@ -38,12 +38,14 @@ assert q["max_abs_log_odds_difference"] < 1e-4 and q["class_mismatches"] == 0 an
 PY
 
 "$SONARMAP" bench --survey 12 --case oculus_hf --survey-csv "$WORK/survey.csv" >"$WORK/survey.txt" 2>/dev/null
-[ "$(head -1 "$WORK/survey.csv")" = "frame,total_ms,cpu_ms,blocks,voxel_updates,rss_mib,block_mib" ] || fail "survey csv header"
+[ "$(head -1 "$WORK/survey.csv")" = "frame,total_ms,cpu_ms,blocks,voxel_updates,rss_mib,block_mib,control_total_ms,control_cpu_ms" ] || fail "survey csv header"
 [ "$(wc -l <"$WORK/survey.csv")" = 13 ] || fail "survey csv rows"
 grep -q "median ms" "$WORK/survey.txt" || fail "survey summary"
+grep -q "survey/control" "$WORK/survey.txt" || fail "survey load-control column"
 grep -q "growth besides blocks" "$WORK/survey.txt" || fail "survey memory line"
 
 expect_error "unknown configuration 'nope'" "$SONARMAP" bench --case nope
 expect_error "--repetitions" "$SONARMAP" bench --repetitions 0
 expect_error "one --case at most" "$SONARMAP" bench --survey 5 --case oculus_hf,dual
+expect_error "control_every must be >= 0" "$SONARMAP" bench --survey 5 --survey-control -1
 echo "bench_cli: ok"
