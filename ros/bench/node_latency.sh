@@ -18,10 +18,7 @@ trap 'stop_all; [ -n "${KEEP:-}" ] || rm -rf "$WORK"' EXIT
 
 "$SONARMAP" simulate lakebed -o "$WORK/ds" --frames "$FRAMES" --seed 2 -q >/dev/null
 "$SONARMAP" bag "$WORK/ds" -o "$WORK/seq.bag" >/dev/null
-python3 - "$WORK/ds/dataset.yaml" "$WORK/oculus.yaml" <<'PY'
-import sys, yaml
-yaml.safe_dump(yaml.safe_load(open(sys.argv[1]))["sensors"][0], open(sys.argv[2], "w"))
-PY
+first_sensor_yaml "$WORK/ds/dataset.yaml" "$WORK/oculus.yaml"
 printf 'map: {voxel_size_m: %s}\nmapper: {queue_capacity: %s}\n' "$VOXEL" "$((FRAMES + 1))" >"$WORK/config.yaml"
 start_roscore
 cat >"$WORK/node.yaml" <<YAML
@@ -41,11 +38,7 @@ if [ "$SUBSCRIBERS" = 1 ]; then
 fi
 sleep 2
 rosbag play -q -r "$RATE" "$WORK/seq.bag" --wait-for-subscribers --topics /sonarmap/oculus/image /tf /tf_static >"$WORK/play.log" 2>&1
-for _ in $(seq 600); do
-  applied="$(call_trigger /sonarmap_node/stats | python3 -c 'import json, sys; print(json.load(sys.stdin)["sensors"]["oculus"]["applied"])')"
-  [ "$applied" -ge "$FRAMES" ] && break
-  sleep 0.2
-done
+wait_for_applied oculus "$FRAMES" 300 || echo "node applied $applied of $FRAMES frames" >&2
 sleep 1
 resends() { call_trigger /sonarmap_node/stats | python3 -c 'import json, sys; print(json.load(sys.stdin)["full_resends"])'; }
 before="$(resends)"

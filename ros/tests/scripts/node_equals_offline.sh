@@ -17,11 +17,7 @@ fail() { echo "FAIL: $*" >&2; for f in "$WORK"/*.log; do echo "--- $f" >&2; tail
 FRAMES=6
 "$SONARMAP" simulate lakebed -o "$WORK/ds" --frames $FRAMES --seed 2 -q >/dev/null || fail "simulate"
 "$SONARMAP" bag "$WORK/ds" -o "$WORK/seq.bag" >/dev/null || fail "sonarmap bag"
-python3 - "$WORK/ds/dataset.yaml" "$WORK/oculus.yaml" <<'PY'
-import sys, yaml
-d = yaml.safe_load(open(sys.argv[1]))
-yaml.safe_dump(d["sensors"][0], open(sys.argv[2], "w"))
-PY
+first_sensor_yaml "$WORK/ds/dataset.yaml" "$WORK/oculus.yaml" || fail "oculus.yaml"
 # Coarse voxels keep the test small; the queue holds every frame so that nothing is dropped.
 printf 'map: {voxel_size_m: 0.25}\nmapper: {queue_capacity: 16}\n' >"$WORK/config.yaml"
 
@@ -45,15 +41,8 @@ wait_for_service /sonarmap_node/save_map 30 || fail "node did not start"
 # The lakebed frames are 25 s apart; play them 50 times faster than recorded.
 rosbag play -q -r 50 "$WORK/seq.bag" --wait-for-subscribers --topics /sonarmap/oculus/image /tf /tf_static >"$WORK/play.log" 2>&1 || fail "rosbag play"
 
-applied=0
-for _ in $(seq 300); do
-  stats="$(call_trigger /sonarmap_node/stats)" || fail "~stats"
-  applied="$(python3 -c 'import json, sys; print(json.loads(sys.argv[1])["sensors"]["oculus"]["applied"])' "$stats")"
-  [ "$applied" -ge $FRAMES ] && break
-  sleep 0.2
-done
+wait_for_applied oculus $FRAMES || fail "node applied $applied of $FRAMES frames: $stats"
 echo "node stats: $stats"
-[ "$applied" -eq $FRAMES ] || fail "node applied $applied of $FRAMES frames"
 python3 - "$stats" <<'PY' || fail "counters"
 import json, sys
 s = json.loads(sys.argv[1])

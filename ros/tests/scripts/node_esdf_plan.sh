@@ -27,11 +27,7 @@ fail() { echo "FAIL: $*" >&2; for f in "$WORK"/*.log; do echo "--- $f" >&2; tail
 FRAMES=6 RADIUS=0.3 MARGIN=0.2
 "$SONARMAP" simulate lakebed -o "$WORK/ds" --frames $FRAMES --seed 2 -q >/dev/null || fail "simulate"
 "$SONARMAP" bag "$WORK/ds" -o "$WORK/seq.bag" >/dev/null || fail "sonarmap bag"
-python3 - "$WORK/ds/dataset.yaml" "$WORK/oculus.yaml" <<'PY'
-import sys, yaml
-d = yaml.safe_load(open(sys.argv[1]))
-yaml.safe_dump(d["sensors"][0], open(sys.argv[2], "w"))
-PY
+first_sensor_yaml "$WORK/ds/dataset.yaml" "$WORK/oculus.yaml" || fail "oculus.yaml"
 printf 'map: {voxel_size_m: 0.25}\nmapper: {queue_capacity: 16}\n' >"$WORK/config.yaml"
 "$SONARMAP" map "$WORK/seq.bag" -o "$WORK/offline" -c "$WORK/config.yaml" -q --no-voxels-csv --esdf \
   --image-topic /sonarmap/oculus/image --sonar "$WORK/oculus.yaml" --pose-topic /sonarmap/pose >/dev/null || fail "sonarmap map BAG --esdf"
@@ -59,14 +55,7 @@ rosparam load "$WORK/node.yaml" /sonarmap_node
 start_bg node "$NODE" __name:=sonarmap_node
 wait_for_service /sonarmap_node/plan 30 || fail "node did not offer ~plan"
 rosbag play -q -r 50 "$WORK/seq.bag" --wait-for-subscribers --topics /sonarmap/oculus/image /tf /tf_static >"$WORK/play.log" 2>&1 || fail "rosbag play"
-applied=0
-for _ in $(seq 300); do
-  stats="$(call_trigger /sonarmap_node/stats)" || fail "~stats"
-  applied="$(python3 -c 'import json, sys; print(json.loads(sys.argv[1])["sensors"]["oculus"]["applied"])' "$stats")"
-  [ "$applied" -ge $FRAMES ] && break
-  sleep 0.2
-done
-[ "$applied" -eq $FRAMES ] || fail "node applied $applied of $FRAMES frames"
+wait_for_applied oculus $FRAMES || fail "node applied $applied of $FRAMES frames: $stats"
 python3 -c 'import json, sys; s = json.loads(sys.argv[1]); print("node: apply mean %.1f ms, latency mean %.1f ms (ESDF kept)" % (1e3 * s["apply_mean_s"], 1e3 * s["latency_mean_s"]))' "$stats"
 
 # The node's slice against an ESDF file: compare_slice REF.vdb WHAT

@@ -19,8 +19,7 @@ fail() { echo "FAIL: $*" >&2; for f in "$WORK"/*.log; do echo "--- $f" >&2; tail
 FRAMES=4
 "$SONARMAP" simulate lakebed -o "$WORK/lakebed" --frames $FRAMES --seed 3 -q >/dev/null || fail "simulate"
 "$SONARMAP" bag "$WORK/lakebed" -o "$WORK/lakebed.bag" >/dev/null || fail "sonarmap bag"
-(cd "$WORK" && python3 -c 'import yaml; yaml.safe_dump(yaml.safe_load(open("lakebed/dataset.yaml"))["sensors"][0], open("oculus.yaml", "w"))') ||
-  fail "oculus.yaml"
+first_sensor_yaml "$WORK/lakebed/dataset.yaml" "$WORK/oculus.yaml" || fail "oculus.yaml"
 printf 'map: {voxel_size_m: 0.25}\n' >"$WORK/config.yaml"  # coarse voxels keep the test small
 "$SONARMAP" map "$WORK/lakebed.bag" -o "$WORK/offline" -c "$WORK/config.yaml" -q --no-voxels-csv \
   --image-topic /sonarmap/oculus/image --sonar "$WORK/oculus.yaml" --pose-topic /tf >/dev/null || fail "sonarmap map BAG"
@@ -31,14 +30,7 @@ start_bg launch roslaunch sonarmap sonarmap.launch sonar_file:="$WORK/oculus.yam
   frame_id:=oculus config_file:="$WORK/config.yaml" map_path:="$WORK/node_map.vdb"
 wait_for_service /sonarmap_node/save_map 60 || fail "roslaunch did not start the node"
 rosbag play -q -r 50 "$WORK/lakebed.bag" --wait-for-subscribers --topics /sonarmap/oculus/image /tf /tf_static >"$WORK/play.log" 2>&1 || fail "rosbag play"
-applied=0
-for _ in $(seq 300); do
-  stats="$(call_trigger /sonarmap_node/stats)" || fail "~stats"
-  applied="$(python3 -c 'import json, sys; print(json.loads(sys.argv[1])["sensors"]["oculus"]["applied"])' "$stats")"
-  [ "$applied" -ge $FRAMES ] && break
-  sleep 0.2
-done
-[ "$applied" -eq $FRAMES ] || fail "node applied $applied of $FRAMES frames: $stats"
+wait_for_applied oculus $FRAMES || fail "node applied $applied of $FRAMES frames: $stats"
 msg="$(call_trigger /sonarmap_node/save_map)" || fail "~save_map: $msg"
 echo "~save_map: $msg"
 "$EQUAL" "$WORK/node_map.vdb" "$WORK/offline/map.vdb" || fail "the launched node's map differs from sonarmap map's"

@@ -1,7 +1,8 @@
 # Sourced by the ROS shell tests: a private roscore on 127.0.0.1 at a free port, with ROS_HOME,
 # logs and the parameter server inside $WORK, and cleanup of everything the test started.
 # Needs: $WORK (a temporary directory). Defines: start_roscore, start_bg NAME CMD…, stop_all,
-# wait_for_service NAME TIMEOUT_S, call_trigger SERVICE → prints the response's message.
+# wait_for_service NAME TIMEOUT_S, call_trigger SERVICE → prints the response's message,
+# first_sensor_yaml DATASET.yaml OUT.yaml, wait_for_applied SENSOR N [TIMEOUT_S] → sets $stats.
 
 ros_skip_unless_available() {
   local node="$1"
@@ -66,4 +67,24 @@ wait_for_service() {  # wait_for_service NAME TIMEOUT_S
 
 call_trigger() {  # the `message` of a std_srvs/Trigger response, as plain text
   rosservice call "$1" | python3 -c 'import sys, yaml; r = yaml.safe_load(sys.stdin); print(r["message"]); sys.exit(0 if r["success"] else 1)'
+}
+
+first_sensor_yaml() {  # first_sensor_yaml DATASET.yaml OUT.yaml : the dataset's first sensor as a sonar file
+  python3 - "$1" "$2" <<'PY'
+import sys, yaml
+yaml.safe_dump(yaml.safe_load(open(sys.argv[1]))["sensors"][0], open(sys.argv[2], "w"))
+PY
+}
+
+wait_for_applied() {  # wait_for_applied SENSOR N [TIMEOUT_S=120] : polls ~stats until SENSOR applied N frames.
+  # Sets $stats (the last ~stats JSON) and $applied; returns 1 if the count was not reached in time.
+  local deadline=$((SECONDS + ${3:-120}))
+  applied=0
+  while ((SECONDS < deadline)); do
+    stats="$(call_trigger /sonarmap_node/stats)" || return 1
+    applied="$(python3 -c 'import json, sys; print(json.loads(sys.argv[1])["sensors"][sys.argv[2]]["applied"])' "$stats" "$1")"
+    [ "$applied" -ge "$2" ] && break
+    sleep 0.2
+  done
+  [ "$applied" -eq "$2" ]
 }
