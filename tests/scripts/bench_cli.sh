@@ -8,11 +8,7 @@ SONARMAP="$1"
 WORK="$(mktemp -d)"
 trap 'rm -rf "$WORK"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
-expect_error() {
-  local want="$1"; shift
-  if "$@" >"$WORK/out.txt" 2>"$WORK/err.txt"; then fail "succeeded: $*"; fi
-  grep -qF -- "$want" "$WORK/err.txt" || { cat "$WORK/err.txt" >&2; fail "message lacks '$want': $*"; }
-}
+source "$2/tests/scripts/lib/expect_error.sh"
 
 "$SONARMAP" bench --list >"$WORK/list.txt"
 for c in oculus_hf oculus_lf_20cm oculus_lf_10cm seed_b_50cm seed_b_25cm dual; do

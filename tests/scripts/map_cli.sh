@@ -8,12 +8,7 @@ BUILD="$3"
 WORK="$(mktemp -d)"
 trap 'rm -rf "$WORK"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
-# expect_error "substring" cmd...: non-zero exit and the message contains the substring.
-expect_error() {
-  local want="$1"; shift
-  if "$@" >"$WORK/out.txt" 2>"$WORK/err.txt"; then fail "succeeded: $*"; fi
-  grep -qF -- "$want" "$WORK/err.txt" || { cat "$WORK/err.txt" >&2; fail "message lacks '$want': $*"; }
-}
+source "$2/tests/scripts/lib/expect_error.sh"
 
 SONARMAP_MAP_TEST_DATASET="$WORK/ds" "$BUILD/tests/sonarmap_tests" --gtest_filter=MapPipeline.SyntheticDataset >/dev/null
 [ -f "$WORK/ds/dataset.yaml" ] || fail "no dataset written"
