@@ -3,6 +3,11 @@
 // a run of returns stamped once (runs:1, the default) or one stencil per return (runs:0):
 //   taskset -c 0 ./build/bin/sonarmap_bench --benchmark_filter=TensorStencils --benchmark_repetitions=7
 //                --benchmark_report_aggregates_only=true
+// Elevation attribution (integrate/elevation_attribution.h) on the same frame's tensor, against the map
+// of the bench suite's steady state (the frame integrated 3 times), k = 1 and 2, one thread; pd:1 with
+// explaining away (P_d 0.3):
+//   taskset -c 0 ./build/bin/sonarmap_bench --benchmark_filter=ElevationAttribution --benchmark_repetitions=7
+//                --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 
@@ -10,9 +15,12 @@
 #include <random>
 
 #include "sonarmap/image/preprocess.h"
+#include "sonarmap/integrate/elevation_attribution.h"
+#include "sonarmap/integrate/tensor_integrator.h"
 #include "sonarmap/model/probability_tensor.h"
 #include "sonarmap/model/return_stencils.h"
 #include "sonarmap/perf/bench_cases.h"
+#include "sonarmap/perf/frame_runners.h"
 
 namespace {
 
@@ -68,5 +76,32 @@ void BM_TensorStencils(benchmark::State& state) {
   state.counters["returns"] = static_cast<double>(image.countNonZero());
 }
 BENCHMARK(BM_TensorStencils)->ArgNames({"k", "runs"})->ArgsProduct({{1, 2}, {0, 1}})->Unit(benchmark::kMillisecond);
+
+void BM_ElevationAttribution(benchmark::State& state) {
+  const int k = static_cast<int>(state.range(0));
+  static const perf::BenchFrame frame = perf::renderBenchFrame(perf::findBenchCase("oculus_hf"));
+  const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  perf::SonarmapRunner runner(frame, k);  // its warm-up frame, then two more: the suite's steady state
+  runner.runFrame();
+  runner.runFrame();
+  integrate::TensorIntegratorConfig config;
+  config.preprocess.downsample = k;
+  const integrate::TensorIntegrator integrator(config);
+  const integrate::PreparedFrame prep = integrator.prepare(frame.bench.sonars.front(), frame.images.front());
+  integrate::ElevationAttributionConfig attribution;
+  if (state.range(1) != 0) attribution.detection_probability = 0.3;
+  const Pose pose = frame.bench.vehicle * frame.bench.sonars.front().mounting;
+  model::ProbabilityTensor tensor = prep.tensor;
+  for (auto _ : state) {
+    state.PauseTiming();
+    std::copy(prep.tensor.data().begin(), prep.tensor.data().end(), tensor.data().begin());
+    state.ResumeTiming();
+    benchmark::DoNotOptimize(integrate::attributeElevationToMap(tensor, prep.ds, runner.map(), pose, attribution));
+  }
+  size_t positive = 0;
+  for (const float t : prep.tensor.data()) positive += t > 0.0f;
+  state.counters["positive_cells"] = static_cast<double>(positive);
+}
+BENCHMARK(BM_ElevationAttribution)->ArgNames({"k", "pd"})->ArgsProduct({{1, 2}, {0, 1}})->Unit(benchmark::kMillisecond);
 
 }  // namespace

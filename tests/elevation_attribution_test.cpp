@@ -1,14 +1,17 @@
 // Elevation attribution from the map (integrate/elevation_attribution.h): the identity on an
 // unobserved map, the responsibility weights against a hand computation, negative evidence left
-// alone, and the fast integrator equal to the reference with attribution on. Explaining away
+// alone, the library's evaluation (row by row, cached beliefs) equal to a plain one of the formula on a
+// mapped scene, and the fast integrator equal to the reference with attribution on. Explaining away
 // (detection_probability > 0): its weights against the closed form, an explained arc, repeated
 // identical frames against a plain recurrence, the fast integrator against the reference.
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
 #include <numbers>
+#include <random>
 
 #include "sonarmap/integrate/elevation_attribution.h"
 #include "sonarmap/integrate/tensor_integrator.h"
@@ -337,6 +340,119 @@ TEST(ElevationAttribution, ExplainingAwayFastIntegratorMatchesReferenceOverFrame
   ratio.elevation_attribution.exponent = 4.0;
   ratio.elevation_attribution.detection_probability = 0.0;
   EXPECT_GT(otherConfigChangesAfterFastEqualsReference(f, config, ratio), 100u);  // explaining away is not the belief-ratio rule
+}
+
+// The formula of elevation_attribution.h evaluated plainly, one arc at a time: each positive cell's
+// belief by its own map lookup at pose · fromSpherical(r, azimuth, elevation) and a logistic,
+// (π_l / π̄)^γ by std::pow, E_l as the product over the other levels (no prefix or suffix products),
+// no cache and no arc skipped. Returns the attributed tensor; `arcs`: arcs with a positive cell.
+model::ProbabilityTensor plainAttribution(const model::ProbabilityTensor& in, const SonarDescription& sonar,
+                                          const map::OccupancyMap& map, const Pose& pose,
+                                          const ElevationAttributionConfig& c, size_t& arcs) {
+  model::ProbabilityTensor out = in;
+  arcs = 0;
+  const int levels = in.levels();
+  for (int i = 0; i < in.rangeBins(); ++i)
+    for (int j = 0; j < in.beams(); ++j) {
+      std::vector<double> t(static_cast<size_t>(levels)), pi(static_cast<size_t>(levels), 0.5);
+      double mass = 0, weighted = 0, peak = 0;
+      for (int l = 0; l < levels; ++l) {
+        const size_t ul = static_cast<size_t>(l);
+        t[ul] = in.at(l, i, j);
+        if (!(t[ul] > 0)) continue;
+        const Vec3 p = pose * fromSpherical({sonar.binCentre(i), sonar.bearings[static_cast<size_t>(j)], in.levelElevations()[ul]});
+        const map::OccupancyVoxel* v = map.layer().findVoxel(p);
+        if (v != nullptr && v->observations > 0) pi[ul] = 1.0 / (1.0 + std::exp(-static_cast<double>(v->log_odds)));
+        mass += t[ul];
+        weighted += t[ul] * pi[ul];
+        peak = std::max(peak, t[ul]);
+      }
+      if (!(mass > 0)) continue;
+      ++arcs;
+      for (int l = 0; l < levels; ++l) {
+        const size_t ul = static_cast<size_t>(l);
+        if (!(t[ul] > 0)) continue;
+        double e = 1.0;
+        for (size_t k = 0; k < t.size(); ++k) {
+          if (k == ul || !(t[k] > 0)) continue;
+          const double d = c.detection_probability * t[k] / peak;
+          e *= (1.0 - d * pi[k]) / (1.0 - d * 0.5);
+        }
+        out.at(l, i, j) = static_cast<float>(t[ul] * std::min(c.max_weight, std::pow(pi[ul] / (weighted / mass), c.exponent) * e));
+      }
+    }
+  return out;
+}
+
+// A scene mapped from three poses (the integrator, attribution on), then a fourth view that also
+// reaches unmapped space; its tensor has many returns (random pixels and a floor arc), so arcs cross
+// free, occupied, unobserved and unallocated voxels. 5, 11 and 18 levels (the vector geometry's
+// padding), every weighting option.
+TEST(ElevationAttribution, EqualsAPlainEvaluationOfTheFormulaOnAMappedScene) {
+  const SonarDescription sonar = SonarDescription::Uniform("s", 96, 60 * kDeg, 240, 0.3, 8.0, 20 * kDeg);
+  map::OccupancyMapConfig mc;
+  mc.voxel_size = 0.05;
+  mc.block_size = 8;
+  map::OccupancyMap map(mc);
+  auto image = [&](int seed) {
+    PolarImage im(sonar.range_bins, sonar.beams);
+    std::mt19937 rng(static_cast<unsigned>(seed));
+    std::bernoulli_distribution hit(0.12);
+    for (float& v : im.data()) v = hit(rng) ? 180.0f : 0.0f;
+    for (int b = 0; b < sonar.beams; ++b) im.at(150 + (b * 7) % 40, b) = 220.0f;
+    return im;
+  };
+  TensorIntegratorConfig ic;
+  ic.preprocess.downsample = 1;
+  ic.preprocess.detection.detector = DetectorKind::kFloor;
+  const Pose base = Pose::FromRollPitchYaw(Vec3(0.3, -0.2, 1.5), {0.05, 0.35, 0.2});
+  for (int k = 0; k < 3; ++k)
+    TensorIntegrator(ic).integrate(map, sonar, base * Pose::FromRollPitchYaw(Vec3(0.2 * k, -0.1 * k, 0.0), {0.0, 0.03 * k, -0.08 * k}),
+                                   image(k));
+  const Pose pose = base * Pose::FromRollPitchYaw(Vec3(0.5, 0.4, -0.1), {0.02, -0.05, 0.45});  // turned towards unmapped space
+  const PolarImage last = image(7);
+
+  for (const int levels : {5, 11, 18}) {
+    model::SensorModelConfig model;
+    model.elevation_levels = levels;
+    const model::ProbabilityTensor before = model::buildProbabilityTensor(sonar, last, model);
+    ElevationAttributionConfig defaults, sharp, explain, both, linear;
+    sharp.exponent = 2.5;  // std::pow
+    sharp.max_weight = 1.5;
+    explain.exponent = 0.0;
+    explain.detection_probability = 0.9;
+    both.max_weight = 8.0;
+    both.detection_probability = 0.3;
+    linear.exponent = 1.0;
+    linear.detection_probability = 1.0;
+    std::vector<ElevationAttributionConfig> configs{defaults, sharp, explain, both, linear};
+    if (levels == 18) configs = {both};  // another padding of the levels only
+    for (const ElevationAttributionConfig& c : configs) {
+      SCOPED_TRACE(testing::Message() << levels << " levels, gamma " << c.exponent << ", w_max " << c.max_weight << ", P_d "
+                                      << c.detection_probability);
+      size_t plain_arcs = 0;
+      const model::ProbabilityTensor expected = plainAttribution(before, sonar, map, pose, c, plain_arcs);
+      model::ProbabilityTensor fast = before;
+      EXPECT_EQ(attributeElevationToMap(fast, sonar, map, pose, c), plain_arcs);
+      size_t changed = 0, unchanged_positive = 0, bad = 0;
+      for (size_t n = 0; n < before.data().size(); ++n) {
+        const float want = expected.data()[n], got = fast.data()[n];
+        if (!(std::abs(got - want) <= 1e-6f * std::abs(want)) && ++bad < 5)
+          ADD_FAILURE() << "cell " << n << ": " << got << " instead of " << want << " (before " << before.data()[n] << ")";
+        if (before.data()[n] > 0.0f) (want == before.data()[n] ? unchanged_positive : changed) += 1;
+      }
+      EXPECT_EQ(bad, 0u);
+      EXPECT_GT(changed, 20000u);             // re-weighted by the map
+      EXPECT_GT(unchanged_positive, 1000u);   // arcs in unmapped space keep A's evidence
+      // The same tensor on one thread (the rows are shared out differently).
+      model::ProbabilityTensor one = before;
+      {
+        const tbb::global_control single(tbb::global_control::max_allowed_parallelism, 1);
+        attributeElevationToMap(one, sonar, map, pose, c);
+      }
+      EXPECT_EQ(one.data(), fast.data());
+    }
+  }
 }
 
 }  // namespace
