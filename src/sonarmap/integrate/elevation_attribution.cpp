@@ -51,7 +51,7 @@ double weightPower(double x, double exponent) {
 // per axis, as integer-valued doubles — the operations of BlockLayer::pointToVoxel(origin + r · d_l),
 // so the same voxels. A division and a floor per axis and cell were most of the attribution's time
 // when done one cell at a time; the AVX2 path does four levels per instruction (chosen at run time,
-// the build never assumes the CPU). `d*` and `v*` hold round4(n) values (AVX2 reads and writes them).
+// the build never assumes the CPU). `d*` and `v*` hold roundUp4(n) values (AVX2 reads and writes them).
 constexpr int roundUp4(int n) { return (n + 3) & ~3; }
 
 void arcVoxelsScalar(const double* dx, const double* dy, const double* dz, const Vec3& origin, double r,
