@@ -12,7 +12,11 @@
 //   BM_EsdfBatch/<scenario>/<threads>   EsdfMap::rebuild on that many TBB threads of the whole 0.1 m map (lakebed: 3 iterations; bridge:
 //       the map of its first kBridgeImages images, 1 iteration); voxels per second of wall clock and
 //       of this thread's and the process's CPU time (median; the process's counts TBB's workers too).
-//   BM_PlanBridge             the bridge passage of docs/esdf_planning.md on that ESDF.
+//   BM_EsdfLocalPendingScan/<pending blocks>  update() with the local radius while that many blocks wait
+//       far away (synthetic; the scan of the pending set, per frame).
+//   BM_PlanBridge/<voxel mm>  plan::planPath through the bridge passage of docs/esdf_planning.md (its
+//       start, goal, R and margin) on the ESDF of the whole mission's map at that voxel size (200: the
+//       acceptance table's; 100: 5.8 GB, ~10 min to map), 7 plans.
 // The datasets are simulated once into $TMPDIR/sonarmap_bench_<scenario> (seconds; kept for reuse).
 // Heavy: run these alone, e.g. --benchmark_filter=Esdf.
 #include <benchmark/benchmark.h>
@@ -25,6 +29,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <tuple>
 #include <utility>
 
 #include "sonarmap/esdf/esdf_map.h"
@@ -150,15 +155,38 @@ BENCHMARK_CAPTURE(BM_EsdfIncremental, lakebed, std::string("lakebed"))
 BENCHMARK_CAPTURE(BM_EsdfIncremental, bridge, std::string("bridge"))
     ->Args({100, 0, 0, kBridgeImages})->Args({100, 10, 0, kBridgeImages})->Iterations(1)->UseManualTime()->Unit(benchmark::kMillisecond);
 
-// A scenario's map at 0.1 m with its track, of its first `images` images (0 = all), built once.
-const io::MappingResult& scenarioMap(const std::string& scenario, int images) {
-  static std::map<std::pair<std::string, int>, io::MappingResult> cache;
-  const auto key = std::make_pair(scenario, images);
+// The local radius's per-frame scan of the pending blocks on a long mission: <pending> blocks wait
+// 1.6 km away (no occupancy), the vehicle moves back and forth over 20 m of an empty map and each
+// iteration is one update() with nothing touched near it. Before round 7 every frame looked at every
+// pending block; now only at those in the cells around the vehicle (esdf/pending_blocks.h).
+void BM_EsdfLocalPendingScan(benchmark::State& state) {
+  map::OccupancyMapConfig mc;
+  mc.voxel_size = 0.1;
+  const map::OccupancyMap m(mc);
+  esdf::EsdfConfig ec;
+  ec.local_radius = 10.0;
+  esdf::EsdfMap field(m, ec);
+  std::vector<map::Index3> far;
+  for (std::int64_t i = 0; i < state.range(0); ++i) far.emplace_back(1000 + i % 100, (i / 100) % 100, i / 10000);
+  field.update(far, Vec3::Zero());
+  int frame = 0;
+  for (auto _ : state) {
+    const esdf::EsdfUpdateStats s = field.update({}, Vec3(static_cast<double>(frame++ % 20), 0.0, 0.0));
+    benchmark::DoNotOptimize(s.blocks_checked);
+  }
+  state.counters["pending_blocks"] = static_cast<double>(field.pendingBlocks());
+}
+BENCHMARK(BM_EsdfLocalPendingScan)->Arg(24000)->Arg(240000)->Unit(benchmark::kMicrosecond);
+
+// A scenario's map with its track (voxel m; of its first `images` images, 0 = all), built once.
+const io::MappingResult& scenarioMap(const std::string& scenario, int images, double voxel = 0.1) {
+  static std::map<std::tuple<std::string, int, double>, io::MappingResult> cache;
+  const auto key = std::make_tuple(scenario, images, voxel);
   auto it = cache.find(key);
   if (it == cache.end()) {
     io::MappingRunOptions options;
     options.stop_requested = stopAfter(images);
-    it = cache.emplace(key, io::runMapping(dataset(scenario), mappingConfig(scenario, 0.1), {}, options)).first;
+    it = cache.emplace(key, io::runMapping(dataset(scenario), mappingConfig(scenario, voxel), {}, options)).first;
   }
   return it->second;
 }
@@ -195,20 +223,36 @@ void BM_EsdfBatch(benchmark::State& state, const std::string& scenario) {
 BENCHMARK_CAPTURE(BM_EsdfBatch, lakebed, std::string("lakebed"))->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK_CAPTURE(BM_EsdfBatch, bridge, std::string("bridge"))->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(1);
 
+// The acceptance problem of docs/esdf_planning.md (start, goal, R 0.5 m, margin 0.4 m ≥ the 0.35 m
+// voxel diagonal at 0.2 m) on the whole mission's map at <voxel mm> (the defaults otherwise), its ESDF
+// built once by rebuild() (untimed): the time of plan::planPath alone, 7 plans (plan_cpu_ms: their median
+// CPU time; the Time column: their mean wall clock).
 void BM_PlanBridge(benchmark::State& state) {
-  const io::MappingResult& b = scenarioMap("bridge", 0);  // the whole mission: the passage lies beyond the first images
+  const double voxel = static_cast<double>(state.range(0)) / 1000.0;
+  const io::MappingResult& b = scenarioMap("bridge", 0, voxel);  // the whole mission: the passage lies beyond the first images
   esdf::EsdfMap field(b.map, {});
   for (size_t i = 1; i < b.track.size(); ++i) field.addTrackSegment(b.track[i - 1], b.track[i]);
   field.rebuild();
-  // docs/esdf_planning.md: the passage between pylons 4 and 5, over the berm.
-  const Vec3 start(30.0, 6.25, -3.5), goal(80.0, 6.25, -3.5);
+  const Vec3 start(30.0, 8.0, -3.0), goal(75.0, 4.5, -3.5);
   plan::PlannerConfig pc;
+  pc.radius = 0.5;
+  pc.margin = 0.4;
+  plan::PlanResult r;
+  std::vector<double> cpu_s;
   for (auto _ : state) {
-    const plan::PlanResult r = plan::planPath(field, start, goal, pc);
+    const double c0 = threadCpuSeconds();
+    r = plan::planPath(field, start, goal, pc);
+    cpu_s.push_back(threadCpuSeconds() - c0);
     if (!r.success()) state.SkipWithError(r.message.c_str());
     benchmark::DoNotOptimize(r.length);
   }
+  state.counters["plan_cpu_ms"] = 1e3 * median(cpu_s);
+  state.counters["length_m"] = r.length;
+  state.counters["straight_m"] = (goal - start).norm();
+  state.counters["min_clearance_m"] = r.clearance.min;
+  state.counters["expanded_voxels"] = static_cast<double>(r.expanded);
+  state.counters["waypoints"] = static_cast<double>(r.path.size());
 }
-BENCHMARK(BM_PlanBridge)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PlanBridge)->Arg(200)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(7);
 
 }  // namespace

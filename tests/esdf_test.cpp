@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <random>
+#include <set>
 #include <tuple>
 #include <vector>
 
@@ -471,6 +472,109 @@ TEST_P(RandomMaps, StoredClassesEqualThePlainRuleOfEveryVoxel) {
     }
     compareWithBruteForce(e, m, track, "block size " + std::to_string(n));
   }
+}
+
+// The brute force over the classes the field holds (EsdfVoxel::obstacle(); outside its blocks the
+// unallocated class): with a local radius the pending blocks keep their old classes, and the waves
+// keep the whole field a fixed point of the stored ones. Every voxel of the field is compared.
+void compareWithStoredClasses(const EsdfMap& e, const std::string& what) {
+  const EsdfConfig& cfg = e.config();
+  map::OccupancyMap stored(smallMap());
+  e.layer().forEachVoxel([&](const Index3& v, const esdf::EsdfVoxel& x) { setVoxel(stored, v, x.obstacle() ? Cls::kOccupied : Cls::kFree); });
+  const int margin = static_cast<int>(std::ceil(cfg.max_distance / stored.config().voxel_size)) + 1;
+  EsdfConfig unknown_only = cfg;  // no track: the stored classes already include it
+  Reference ref(stored, unknown_only, {}, margin);
+  e.layer().forEachVoxel([&](const Index3& v, const esdf::EsdfVoxel&) {
+    const double truth = ref.distance(v, cfg.max_distance, std::min(cfg.max_negative_distance, cfg.max_distance));
+    if (std::abs(e.distance(v) - truth) > tolerance(truth, ref.voxel))
+      ADD_FAILURE() << what << ": voxel " << v.transpose() << " ESDF " << e.distance(v) << " brute force of the stored classes " << truth;
+  });
+}
+
+// A long mission with the local radius: the vehicle drives 40 m (through negative coordinates), each
+// frame refills blocks near it and far from it (those wait: the pending set grows to hundreds of
+// blocks). After every frame: the pending blocks are exactly the touched ones never within reach of the
+// vehicle (a plain set model); a frame looks only at pending blocks near the vehicle, not at the whole
+// set; every voxel within local_radius − max_distance of the vehicle equals the brute force of the true
+// classes; every few frames the whole field equals the brute force of its stored classes; at the end,
+// after flushPending(), everything equals the brute force.
+TEST_P(RandomMaps, LocalRadiusStaysExactNearTheVehicleOnALongMission) {
+  std::mt19937 rng(31);
+  map::OccupancyMap m(smallMap());  // 0.25 m voxels, blocks of 8 (2 m)
+  EsdfConfig cfg;
+  cfg.max_distance = 1.0;
+  configure(cfg);
+  cfg.track_radius = 0.0;  // no track: the pending model below is then the touched blocks only
+  cfg.local_radius = 3.0;
+  EsdfMap e(m, cfg);
+  const double reach = cfg.local_radius + 0.5 * std::sqrt(3.0) * 2.0;
+  const auto centre = [&](const Index3& b) { return ((m.layer().blockOrigin(b).cast<double>().array() + 4.0) * 0.25).matrix().eval(); };
+  std::set<std::tuple<std::int64_t, std::int64_t, std::int64_t>> model;
+  const auto key = [](const Index3& b) { return std::make_tuple(b.x(), b.y(), b.z()); };
+  size_t max_pending = 0, checked_near = 0;
+  double min_nearby_share = 1.0;  // the smallest share of the pending set near the vehicle (from frame 10)
+  for (int frame = 0; frame < 40; ++frame) {
+    SCOPED_TRACE("frame " + std::to_string(frame));
+    const Vec3 vehicle(-20.0 + static_cast<double>(frame), 0.5 * std::sin(0.3 * frame), 0.0);
+    std::vector<Index3> touched;
+    // Near the vehicle (ahead, beside, behind) ...
+    for (int k = 0; k < 4; ++k) {
+      const Index3 b = m.layer().pointToBlock(vehicle + Vec3(std::uniform_real_distribution<double>(-4, 8)(rng),
+                                                             std::uniform_real_distribution<double>(-4, 4)(rng),
+                                                             std::uniform_real_distribution<double>(-2, 2)(rng)));
+      randomBlock(m, b, rng, 0.03, 0.1);
+      touched.push_back(b);
+    }
+    // ... single voxels near it, and far blocks (20–40 m off the track, never within reach).
+    for (int k = 0; k < 30; ++k) {
+      const Vec3 p = vehicle + Vec3(std::uniform_real_distribution<double>(-3, 3)(rng), std::uniform_real_distribution<double>(-3, 3)(rng),
+                                    std::uniform_real_distribution<double>(-2, 2)(rng));
+      setVoxel(m, m.layer().pointToVoxel(p), randomClass(rng, 0.3, 0.2));
+      touched.push_back(m.layer().pointToBlock(p));
+    }
+    for (int k = 0; k < 6; ++k) {
+      const Index3 b = m.layer().pointToBlock(Vec3(std::uniform_real_distribution<double>(-25, 25)(rng),
+                                                   (k % 2 ? 1.0 : -1.0) * std::uniform_real_distribution<double>(20, 40)(rng), 0.0));
+      randomBlock(m, b, rng, 0.03, 0.1);
+      touched.push_back(b);
+    }
+    for (const Index3& b : touched) model.insert(key(b));
+    // A frame may look only at pending blocks near the vehicle (within a few cells of its reach), not
+    // at the whole set.
+    std::size_t pending_nearby = 0;
+    for (const auto& k : model)
+      pending_nearby += (centre(Index3(std::get<0>(k), std::get<1>(k), std::get<2>(k))) - vehicle).cwiseAbs().maxCoeff() <= 3.0 * reach;
+    const esdf::EsdfUpdateStats s = e.update(touched, vehicle);
+    EXPECT_LE(s.pending_scanned, pending_nearby);
+    for (auto it = model.begin(); it != model.end();) {
+      const Index3 b(std::get<0>(*it), std::get<1>(*it), std::get<2>(*it));
+      it = (centre(b) - vehicle).norm() <= reach ? model.erase(it) : std::next(it);
+    }
+    ASSERT_EQ(e.pendingBlocks(), model.size());
+    for (const auto& k : model) EXPECT_TRUE(e.isPending(Index3(std::get<0>(k), std::get<1>(k), std::get<2>(k))));
+    EXPECT_EQ(s.blocks_deferred, model.size());
+    min_nearby_share = std::min(min_nearby_share, frame < 10 ? 1.0 : static_cast<double>(pending_nearby) / static_cast<double>(model.size()));
+    max_pending = std::max(max_pending, model.size());
+    // Near the vehicle the field is the true one.
+    Reference ref(m, cfg, {}, static_cast<int>(std::ceil(cfg.max_distance / 0.25)) + 1);
+    e.layer().forEachVoxel([&](const Index3& v, const esdf::EsdfVoxel&) {
+      if ((m.layer().voxelCentre(v) - vehicle).norm() > cfg.local_radius - cfg.max_distance) return;
+      ++checked_near;
+      const double truth = ref.distance(v, cfg.max_distance, std::min(cfg.max_negative_distance, cfg.max_distance));
+      if (std::abs(e.distance(v) - truth) > tolerance(truth, ref.voxel))
+        ADD_FAILURE() << "voxel " << v.transpose() << " near the vehicle: ESDF " << e.distance(v) << " brute force " << truth;
+    });
+    if (frame % 20 == 19) compareWithStoredClasses(e, "frame " + std::to_string(frame));
+  }
+  // A long mission's pending set, mostly far from the vehicle (so the bound above means something).
+  EXPECT_GT(max_pending, 150u);
+  EXPECT_LT(min_nearby_share, 0.5);
+  RecordProperty("max_pending", std::to_string(max_pending));
+  RecordProperty("min_nearby_share", std::to_string(min_nearby_share));
+  EXPECT_GT(checked_near, 20000u);
+  e.flushPending();
+  EXPECT_EQ(e.pendingBlocks(), 0u);
+  compareWithBruteForce(e, m, {}, "after flushPending");
 }
 
 INSTANTIATE_TEST_SUITE_P(UnknownIsOccupied, RandomMaps, ::testing::Combine(::testing::Bool(), ::testing::Bool()), [](const auto& p) {

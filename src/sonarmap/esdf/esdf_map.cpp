@@ -96,6 +96,9 @@ EsdfMap::EsdfMap(const map::OccupancyMap& occupancy, const EsdfConfig& config)
   max_neg_dist2_ = static_cast<std::int32_t>(std::floor(neg_cells * neg_cells));
   while ((1 << shift_) < layer_.blockSize()) ++shift_;
   const int n = layer_.blockSize();
+  // Pending cells a quarter of the reach wide: a frame then visits at most ~10³ cells, and the
+  // pending blocks it checks lie within a box ~2.5 reaches wide.
+  pending_.setCellSize(static_cast<std::int64_t>(std::ceil(0.25 * localReach() / layer_.blockSizeMetres())));
   scratch_.assign(static_cast<size_t>(n) * static_cast<size_t>(n) * static_cast<size_t>(n), 0u);
   size_t k = 0;
   for (int dz = -1; dz <= 1; ++dz)
@@ -249,7 +252,7 @@ void EsdfMap::addTrackSegment(const Vec3& a, const Vec3& b) {
         if (!e.onTrack()) {
           e.flags |= EsdfVoxel::kOnTrack;
           s.track_bits[local >> 6] |= std::uint64_t{1} << (local & 63u);
-          dirty_.insert(bi);
+          pending_.insert(bi);
         }
       }
 }
@@ -560,7 +563,8 @@ EsdfUpdateStats EsdfMap::rebuild() {
     }
   };
   stats.changed_voxels = total;
-  dirty_.clear();
+  std::vector<Index3> done;
+  pending_.takeAll(done);  // every block was just computed
   fresh_.clear();
   if (!by_block_) {
     // The reference order: one FIFO (one bucket), serial. With every boundary voxel seeded at once,
@@ -606,7 +610,7 @@ EsdfUpdateStats EsdfMap::rebuild() {
 }
 
 EsdfUpdateStats EsdfMap::update(const std::vector<Index3>& touched_blocks, const std::optional<Vec3>& vehicle) {
-  for (const Index3& b : touched_blocks) dirty_.insert(b);
+  for (const Index3& b : touched_blocks) pending_.insert(b);
   if (config_.local_radius > 0.0 && !vehicle)
     throw std::invalid_argument("esdf.local_radius_m: update() needs the vehicle position when the local radius is set");
   return process(config_.local_radius <= 0.0, vehicle);
@@ -639,17 +643,21 @@ std::uint32_t EsdfMap::changedClasses(const Slot& slot, const map::OccupancyVoxe
 EsdfUpdateStats EsdfMap::process(bool everywhere, const std::optional<Vec3>& vehicle) {
   EsdfUpdateStats stats;
   std::vector<Index3> work;
-  const double reach = config_.local_radius + 0.5 * std::sqrt(3.0) * layer_.blockSizeMetres();
-  for (auto it = dirty_.begin(); it != dirty_.end();) {
-    const Vec3 centre = (layer_.blockOrigin(*it).cast<double>().array() + 0.5 * layer_.blockSize()).matrix() * layer_.voxelSize();
-    if (!everywhere && (centre - *vehicle).norm() > reach) {
-      ++it;
-      continue;
-    }
-    work.push_back(*it);
-    it = dirty_.erase(it);
+  if (everywhere) {
+    pending_.takeAll(work);
+  } else {
+    // Only the pending blocks in the cells around the vehicle are looked at (PendingBlocks).
+    const double reach = localReach();
+    const Index3 lo = layer_.pointToBlock(*vehicle - Vec3::Constant(reach)), hi = layer_.pointToBlock(*vehicle + Vec3::Constant(reach));
+    stats.pending_scanned = pending_.takeWithin(
+        lo, hi,
+        [&](const Index3& b) {
+          const Vec3 centre = (layer_.blockOrigin(b).cast<double>().array() + 0.5 * layer_.blockSize()).matrix() * layer_.voxelSize();
+          return (centre - *vehicle).norm() <= reach;
+        },
+        work);
   }
-  stats.blocks_deferred = dirty_.size();
+  stats.blocks_deferred = pending_.size();
   std::sort(work.begin(), work.end(), lexLess);
   beginWave();
   std::vector<Item> changed;
@@ -718,7 +726,7 @@ std::size_t EsdfMap::memoryBytes() const {
              (s.obstacle_bits.capacity() + s.track_bits.capacity()) * sizeof(std::uint64_t);
   bytes += nodes(layer_.blockCount(), sizeof(void*), layer_.blocks().bucket_count());
   bytes += nodes(slot_of_.size(), sizeof(std::uint32_t), slot_of_.bucket_count());
-  bytes += nodes(dirty_.size(), 0, dirty_.bucket_count()) + nodes(fresh_.size(), 0, fresh_.bucket_count());
+  bytes += pending_.memoryBytes() + nodes(fresh_.size(), 0, fresh_.bucket_count());
   return bytes;
 }
 

@@ -36,6 +36,7 @@
 // Not thread-safe; queries are const and may run concurrently with each other. rebuild() runs its
 // passes on TBB's threads (its result does not depend on their number; tests/esdf_parallel_test.cpp).
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <unordered_map>
 #include <limits>
@@ -43,6 +44,7 @@
 #include <unordered_set>
 #include <vector>
 
+#include "sonarmap/esdf/pending_blocks.h"
 #include "sonarmap/map/block_layer.h"
 #include "sonarmap/map/occupancy_map.h"
 
@@ -118,6 +120,7 @@ static_assert(EsdfVoxel{}.dist2() == EsdfVoxel::kNone);
 struct EsdfUpdateStats {
   std::uint64_t blocks_checked = 0;    // blocks whose classes were compared
   std::uint64_t blocks_deferred = 0;   // changed blocks left for later (local_radius)
+  std::uint64_t pending_scanned = 0;   // pending blocks looked at to find those near the vehicle (local_radius)
   std::uint64_t changed_voxels = 0;    // voxels whose class changed (or that were newly allocated)
   std::uint64_t raised_voxels = 0;     // voxels cleared by the raise wave (changed ones included; not the inside of new blocks; 0 in rebuild())
   std::uint64_t lowered_voxels = 0;    // voxel updates by the lower wave
@@ -174,7 +177,9 @@ class EsdfMap {
   // The nearest voxel of the other class (its index), if within max_distance.
   std::optional<Index3> parent(const Index3& voxel) const;
 
-  std::size_t pendingBlocks() const { return dirty_.size(); }
+  std::size_t pendingBlocks() const { return pending_.size(); }
+  // Is the block waiting for update() (local_radius) or flushPending()?
+  bool isPending(const Index3& block) const { return pending_.contains(block); }
   // Bytes the field holds now: its blocks' voxels, their slots (neighbour links, queues) and both
   // hash maps' nodes and buckets (the waves' transient buffers excluded). `sonarmap bench` reports it
   // per voxel.
@@ -247,6 +252,9 @@ class EsdfMap {
   }
   bool virtualClass() const { return config_.unknown_is_occupied; }
   EsdfUpdateStats process(bool everywhere, const std::optional<Vec3>& vehicle);
+  // m: a changed block is processed when its centre is within this of the vehicle (local_radius plus
+  // half a block diagonal, so that every voxel within local_radius is up to date).
+  double localReach() const { return config_.local_radius + 0.5 * std::sqrt(3.0) * layer_.blockSizeMetres(); }
   // Marks a reset voxel (no parent) as cleared by this wave.
   void clear(EsdfVoxel& v) {
     v.resetParent();
@@ -286,7 +294,7 @@ class EsdfMap {
   std::array<FaceSteps, 27> face_steps_{};
   std::vector<Slot> slots_;
   std::unordered_map<Index3, std::uint32_t, map::Index3Hash> slot_of_;
-  std::unordered_set<Index3, map::Index3Hash> dirty_;  // blocks to recheck
+  PendingBlocks pending_;  // blocks to recheck, by coarse cells (a frame looks only at those near the vehicle)
   std::unordered_set<Index3, map::Index3Hash> fresh_;  // allocated for the track, never computed
   // The lower wave's queue by squared distance (a bucket queue: voxels are expanded nearest first,
   // so most get their final value before they pass it on), and the bucket being expanded.
