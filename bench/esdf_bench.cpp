@@ -27,6 +27,7 @@
 #include <ctime>
 #include <filesystem>
 #include <functional>
+#include <string>
 #include <map>
 #include <memory>
 #include <tuple>
@@ -244,7 +245,8 @@ void BM_PlanBridge(benchmark::State& state) {
     r = plan::planPath(field, start, goal, pc);
     cpu_s.push_back(threadCpuSeconds() - c0);
     if (!r.success()) state.SkipWithError(r.message.c_str());
-    benchmark::DoNotOptimize(r.length);
+    // (No benchmark::DoNotOptimize(r.length): its read-write form on a double overwrote r.length with
+    // another value here, GCC 12 / Debian's Google Benchmark; r is used after the loop anyway.)
   }
   state.counters["plan_cpu_ms"] = 1e3 * median(cpu_s);
   state.counters["length_m"] = r.length;
@@ -252,6 +254,9 @@ void BM_PlanBridge(benchmark::State& state) {
   state.counters["min_clearance_m"] = r.clearance.min;
   state.counters["expanded_voxels"] = static_cast<double>(r.expanded);
   state.counters["waypoints"] = static_cast<double>(r.path.size());
+  std::string label = r.message;
+  for (const Vec3& w : r.path) label += " (" + std::to_string(w.x()) + "," + std::to_string(w.y()) + "," + std::to_string(w.z()) + ")";
+  state.SetLabel(label);
 }
 BENCHMARK(BM_PlanBridge)->Arg(200)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(7);
 

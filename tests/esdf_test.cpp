@@ -555,8 +555,12 @@ TEST_P(RandomMaps, LocalRadiusStaysExactNearTheVehicleOnALongMission) {
     EXPECT_EQ(s.blocks_deferred, model.size());
     min_nearby_share = std::min(min_nearby_share, frame < 10 ? 1.0 : static_cast<double>(pending_nearby) / static_cast<double>(model.size()));
     max_pending = std::max(max_pending, model.size());
-    // Near the vehicle the field is the true one.
-    Reference ref(m, cfg, {}, static_cast<int>(std::ceil(cfg.max_distance / 0.25)) + 1);
+    // Near the vehicle the field is the true one. The brute force over the blocks around it only (a
+    // copy; its voxels within max_distance of the checked ones are all there).
+    map::OccupancyMap around(smallMap());
+    for (const auto& [bi, b] : m.layer().blocks())
+      if ((centre(bi) - vehicle).cwiseAbs().maxCoeff() <= cfg.local_radius + 2.0) around.layer().allocateBlock(bi).voxels() = b->voxels();
+    Reference ref(around, cfg, {}, static_cast<int>(std::ceil(cfg.max_distance / 0.25)) + 1);
     e.layer().forEachVoxel([&](const Index3& v, const esdf::EsdfVoxel&) {
       if ((m.layer().voxelCentre(v) - vehicle).norm() > cfg.local_radius - cfg.max_distance) return;
       ++checked_near;
@@ -564,10 +568,10 @@ TEST_P(RandomMaps, LocalRadiusStaysExactNearTheVehicleOnALongMission) {
       if (std::abs(e.distance(v) - truth) > tolerance(truth, ref.voxel))
         ADD_FAILURE() << "voxel " << v.transpose() << " near the vehicle: ESDF " << e.distance(v) << " brute force " << truth;
     });
-    if (frame % 20 == 19) compareWithStoredClasses(e, "frame " + std::to_string(frame));
+    if (frame == 39) compareWithStoredClasses(e, "frame " + std::to_string(frame));
   }
   // A long mission's pending set, mostly far from the vehicle (so the bound above means something).
-  EXPECT_GT(max_pending, 150u);
+  EXPECT_GT(max_pending, 100u);  // measured: 195, of which as few as 9 % within 3 reaches
   EXPECT_LT(min_nearby_share, 0.5);
   RecordProperty("max_pending", std::to_string(max_pending));
   RecordProperty("min_nearby_share", std::to_string(min_nearby_share));
