@@ -35,6 +35,9 @@ struct EvaluateCommand {
   eval::MetricsConfig config;
   bool no_line_of_sight = false;
   bool quiet = false;
+  bool identifiability = false;
+  int identifiability_pooling = 0;  // 0: the map's preprocess.downsample from run.json, else 2
+  eval::IdentifiabilityConfig identifiability_config;  // rendering density (the pooling is set above)
 };
 
 // "x0,y0,z0,x1,y1,z1" → a box; `what` names the option in errors.
@@ -71,8 +74,11 @@ std::string resolveMapPath(const std::string& arg) {
   if (found.empty()) throw std::invalid_argument(arg + ": directory has no map.* file");
   if (found.size() > 1) {
     std::string list;
-    for (const auto& f : found) list += " " + fs::path(f).filename().string();
-    throw std::invalid_argument(arg + ": several map files (" + list.substr(1) + "); name one");
+    for (const auto& f : found) {
+      if (!list.empty()) list += ' ';  // appended, not " " + name: GCC 12's -Wrestrict misfires on the latter here
+      list += fs::path(f).filename().string();
+    }
+    throw std::invalid_argument(arg + ": several map files (" + list + "); name one");
   }
   return found.front();
 }
@@ -137,7 +143,7 @@ std::vector<size_t> selectFramesFromRun(const nlohmann::json& j, const std::stri
 // Frame selection from run.json (written by `sonarmap map`) if present: the frames it used.
 // Returns the dataset frame indices to evaluate recall with.
 std::vector<size_t> framesUsed(const std::string& map_path, const io::Dataset& dataset, std::string& source,
-                               double& clock_offset) {
+                               double& clock_offset, int& pooling) {
   std::vector<size_t> all(dataset.frames.size());
   for (size_t i = 0; i < all.size(); ++i) all[i] = i;
   const fs::path run = fs::path(map_path).parent_path() / "run.json";
@@ -157,6 +163,12 @@ std::vector<size_t> framesUsed(const std::string& map_path, const io::Dataset& d
       j["parameters"]["navigation"].is_object() && j["parameters"]["navigation"].contains("clock_offset_s") &&
       j["parameters"]["navigation"]["clock_offset_s"].is_number())
     clock_offset = j["parameters"]["navigation"]["clock_offset_s"].get<double>();
+  // The pooling the images had before mapping (parameters.preprocess.downsample): the arcs of the
+  // identifiability test.
+  if (j.is_object() && j.contains("parameters") && j["parameters"].is_object() && j["parameters"].contains("preprocess") &&
+      j["parameters"]["preprocess"].is_object() && j["parameters"]["preprocess"].contains("downsample") &&
+      j["parameters"]["preprocess"]["downsample"].is_number_integer())
+    pooling = j["parameters"]["preprocess"]["downsample"].get<int>();
   return selectFramesFromRun(j, run.string(), dataset, all, source);
 }
 
@@ -245,7 +257,14 @@ int run(EvaluateCommand& c) {
 
   std::string frame_source;
   double clock_offset = 0.0;  // s, sonar time + offset = navigation time, as `sonarmap map` used it
-  const std::vector<size_t> used = framesUsed(map_path, dataset, frame_source, clock_offset);
+  int run_pooling = 0;  // 0: not recorded
+  const std::vector<size_t> used = framesUsed(map_path, dataset, frame_source, clock_offset, run_pooling);
+  if (c.identifiability) {
+    eval::IdentifiabilityConfig ic = c.identifiability_config;
+    ic.pooling = c.identifiability_pooling > 0 ? c.identifiability_pooling : run_pooling > 0 ? run_pooling : ic.pooling;
+    c.config.identifiability = ic;
+    c.config.validate();
+  }
   std::vector<eval::FrameView> frames;
   size_t skipped = 0;
   for (size_t i : used) {
@@ -286,6 +305,18 @@ const bool registered = registerCommand(
           ->allow_extra_args(false);
       sub.add_option("--region", c->region_text, "Evaluate only inside the box x0,y0,z0,x1,y1,z1");
       sub.add_flag("-q,--quiet", c->quiet, "No progress bars (drawn on a terminal only)");
+      sub.add_flag("--identifiability", c->identifiability,
+                   "Also test every phantom for identifiability: could any frame tell it from the surface "
+                   "(docs/detection.md section 10)? Renders every frame against the truth");
+      sub.add_option("--identifiability-pooling", c->identifiability_pooling,
+                     "Pooling factor k of the images the map was built from (default: run.json's preprocess.downsample, else 2)")
+          ->check(CLI::Range(1, 64));
+      sub.add_option("--identifiability-azimuth-rays", c->identifiability_config.azimuth_rays_per_beam,
+                     "Rays per beam across its width when rendering the truth (default 1)")
+          ->check(CLI::Range(1, 64));
+      sub.add_option("--identifiability-elevation-rays", c->identifiability_config.elevation_rays,
+                     "Elevation rays per column before refinement (default 0: half a voxel apart at range_max)")
+          ->check(CLI::Range(0, 2048));
       sub.add_flag("--no-line-of-sight", c->no_line_of_sight,
                    "Recall over every surface in some field of view, occluded or not (the pre-issue-9 definition)");
       return [c] { return run(*c); };

@@ -60,6 +60,23 @@ a, b = (json.load(open(p)) for p in sys.argv[1:])
 assert b["classes"]["occupied"] < a["classes"]["occupied"]
 PY
 
+# --identifiability: the pooling comes from run.json (downsample 1 here); every phantom, at the map's
+# threshold and at each sweep threshold, gets exactly one verdict.
+"$SONARMAP" evaluate "$WORK/out" --ground-truth "$WORK/ds" --threshold 0.55 --identifiability --json "$WORK/ident.json" \
+  >"$WORK/ident.txt" || fail "evaluate --identifiability failed"
+grep -q "identifiability" "$WORK/ident.txt" || fail "report lacks the identifiability line"
+python3 - "$WORK/ident.json" <<'PY'
+import json, sys
+j = json.load(open(sys.argv[1]))
+i = j["identifiability"]
+assert i["pooling"] == 1, i["pooling"]
+def total(c): return c["free_space"] + c["silent_arc"] + c["shared"] + c["hidden"] + c["unseen"]
+assert total(i["phantoms"]) == j["classes"]["phantom"], (i["phantoms"], j["classes"])
+assert len(i["sweep"]) == len(j["pr_curve"]["points"])
+for s, p in zip(i["sweep"], j["pr_curve"]["points"]):
+    assert total(s) == p["phantom"] and s["identifiable"] + s["unidentifiable"] == p["phantom"], (s, p)
+PY
+
 # Bad input: a message naming the problem, exit 1, no JSON.
 if "$SONARMAP" evaluate "$WORK/out" --ground-truth "$WORK/nowhere" --json "$WORK/bad.json" 2>"$WORK/err.txt"; then fail "missing dataset accepted"; fi
 grep -q "nowhere" "$WORK/err.txt" || fail "error does not name the dataset: $(cat "$WORK/err.txt")"

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_set>
@@ -167,7 +168,18 @@ struct Candidate {
   VoxelClass cls;
   bool truth;     // solid-inclusive truth
   bool near_surface;
+  ArcVerdict verdict;  // phantoms, with MetricsConfig::identifiability
 };
+
+void countVerdict(IdentifiabilityCounts& c, ArcVerdict v) {
+  switch (v) {
+    case ArcVerdict::kFreeSpace: ++c.free_space; break;
+    case ArcVerdict::kSilentArc: ++c.silent_arc; break;
+    case ArcVerdict::kShared: ++c.shared; break;
+    case ArcVerdict::kHidden: ++c.hidden; break;
+    case ArcVerdict::kUnseen: ++c.unseen; break;
+  }
+}
 
 }  // namespace
 
@@ -193,6 +205,7 @@ void MetricsConfig::validate() const {
   segmentation.validate();
   if (!(match_radius > 0.0) || !std::isfinite(match_radius)) bad("match_radius", "must be positive and finite");
   if (!(structure_extent > 0.0)) bad("structure_extent", "must be positive");
+  if (identifiability) identifiability->validate();
   for (double t : sweep_thresholds)
     if (!(t > 0.5 && t < 1.0)) bad("sweep_thresholds", "every threshold must be in (0.5, 1), got " + formatNumber(t));
   for (const auto& r : open_water)
@@ -255,6 +268,14 @@ EvaluationResult evaluateMap(const VoxelSource& source, const GroundTruthGeometr
   // --- the surface the frames saw (independent of the map) ----------------------------------------
   const FrameVisibility vis(frames, truth, config.occlusion_tolerance_voxels * s);
   const SurfaceVoxels surface = surfaceVoxels(truth, vis, config, s);
+  std::unique_ptr<ArcIdentifiability> arcs;
+  if (config.identifiability) {
+    arcs = std::make_unique<ArcIdentifiability>(frames, truth, s, *config.identifiability);
+    result.identifiability.emplace();
+    result.identifiability->config = *config.identifiability;
+    result.identifiability->elevation_rays = arcs->elevationRays();
+    result.identifiability->rays_cast = arcs->raysCast();
+  }
   result.surface_samples = surface.samples;
   result.surface_samples_in_view = surface.samples_in_view;
   result.recall.surface_voxels = surface.seen.size();
@@ -271,6 +292,8 @@ EvaluationResult evaluateMap(const VoxelSource& source, const GroundTruthGeometr
     size_t occupied = 0, surface = 0, phantom = 0, buried = 0, hits = 0;
   };
   std::vector<SweepCounts> sweep(sweeps);
+  std::vector<IdentifiabilityCounts> sweep_arcs(sweeps);
+  IdentifiabilityCounts main_arcs;
   auto& vc = result.classes;
   auto& si = result.solid_inclusive;
   const double half_diagonal = std::sqrt(3.0) * s / 2.0;
@@ -288,6 +311,7 @@ EvaluationResult evaluateMap(const VoxelSource& source, const GroundTruthGeometr
                                                               : VoxelClass::kPhantom;
         c.near_surface = d <= half_diagonal + kDistanceTolerance;
         c.truth = c.near_surface || inside;
+        if (arcs && c.cls == VoxelClass::kPhantom) c.verdict = arcs->classify(c.centre);
       }
     });
     for (const Candidate& c : batch) {
@@ -302,6 +326,7 @@ EvaluationResult evaluateMap(const VoxelSource& source, const GroundTruthGeometr
         si.false_positive += !c.truth;
         si.interior_true_positive += c.truth && !c.near_surface;
         result.recall.hits += hit;
+        if (arcs && c.cls == VoxelClass::kPhantom) countVerdict(main_arcs, c.verdict);
       }
       for (size_t k = 0; k < sweeps; ++k) {
         if (c.log_odds < sweep_l[k]) continue;
@@ -311,6 +336,7 @@ EvaluationResult evaluateMap(const VoxelSource& source, const GroundTruthGeometr
         w.phantom += c.cls == VoxelClass::kPhantom;
         w.buried += c.cls == VoxelClass::kBuried;
         w.hits += hit;
+        if (arcs && c.cls == VoxelClass::kPhantom) countVerdict(sweep_arcs[k], c.verdict);
       }
     }
     batch.clear();
@@ -326,7 +352,7 @@ EvaluationResult evaluateMap(const VoxelSource& source, const GroundTruthGeometr
         result.open_water[r].occupied += occ;
       }
     if (v.log_odds >= candidate_l || occ) {
-      batch.push_back({index, c, v.log_odds, occ, VoxelClass::kSurface, false, false});
+      batch.push_back({index, c, v.log_odds, occ, VoxelClass::kSurface, false, false, ArcVerdict::kUnseen});
       if (batch.size() == kBatch) flush();
     }
   });
@@ -362,6 +388,15 @@ EvaluationResult evaluateMap(const VoxelSource& source, const GroundTruthGeometr
     result.pr_curve.points.push_back(pt);
   }
   result.pr_curve.area = prCurveArea(result.pr_curve.points);
+  if (arcs) {
+    auto best = [](IdentifiabilityCounts c, size_t occupied, size_t buried) {
+      c.best_phantom_rate = ratio(c.unidentifiable(), occupied - buried - c.identifiable());
+      return c;
+    };
+    result.identifiability->at_threshold = best(main_arcs, vc.occupied, vc.buried);
+    for (size_t k = 0; k < sweeps; ++k)
+      result.identifiability->sweep.push_back(best(sweep_arcs[k], sweep[k].occupied, sweep[k].buried));
+  }
   result.pr_curve.recall_min = kNaN;
   result.pr_curve.recall_max = kNaN;
   for (const auto& pt : result.pr_curve.points)

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "sonarmap/eval/ground_truth.h"
+#include "sonarmap/eval/identifiability.h"
 #include "sonarmap/eval/segmentation.h"
 #include "sonarmap/eval/visibility.h"
 #include "sonarmap/eval/voxel_source.h"
@@ -78,6 +79,10 @@ struct MetricsConfig {
   // If non-empty, only voxels whose centre lies in this box, and only surface samples in it, are
   // evaluated (every metric). Empty (default): everywhere.
   AlignedBox region;
+  // If set, every phantom voxel (at the main threshold and at each sweep threshold) is tested for
+  // identifiability (identifiability.h): could any frame tell it apart from the surface? Unset
+  // (default): not computed (it renders every frame against the truth).
+  std::optional<IdentifiabilityConfig> identifiability;
 
   void validate() const;  // throws std::invalid_argument naming the field
 };
@@ -176,6 +181,29 @@ struct OpenWaterMetrics {
   double fraction = 0.0;  // occupied / observed (NaN if none observed)
 };
 
+// Phantom voxels by what the frames could say about them (identifiability.h), and the best phantom
+// rate a map could reach at the same recall if every identifiable phantom were removed.
+struct IdentifiabilityCounts {
+  size_t free_space = 0;  // identifiable: in front of some frame's first return of its beam
+  size_t silent_arc = 0;  // identifiable only by a silent arc behind the first return
+  size_t shared = 0;      // unidentifiable: every frame that sees it has a surface on its arc
+  size_t hidden = 0;      // unidentifiable: in some field of view, in no line of sight
+  size_t unseen = 0;      // in no frame's field of view
+  size_t identifiable() const { return free_space + silent_arc; }
+  size_t unidentifiable() const { return shared + hidden + unseen; }
+  // unidentifiable / (occupied − buried − identifiable): the phantom rate with every identifiable
+  // phantom removed and everything else kept (NaN if the denominator is 0).
+  double best_phantom_rate = 0.0;
+};
+
+struct IdentifiabilityMetrics {
+  IdentifiabilityConfig config;
+  int elevation_rays = 0;  // evenly spaced rays per render column, before refinement
+  size_t rays_cast = 0;    // over all frames
+  IdentifiabilityCounts at_threshold;         // the phantoms at the main threshold
+  std::vector<IdentifiabilityCounts> sweep;   // per sweep threshold, in pr_curve.points order
+};
+
 struct EvaluationResult {
   double voxel_size = 0.0;             // m
   std::string threshold_rule;          // "map classify (l >= ...)" or "P >= ..."
@@ -192,6 +220,7 @@ struct EvaluationResult {
   std::vector<OpenWaterMetrics> open_water;     // one per configured region
   size_t open_water_observed = 0, open_water_occupied = 0;
   double open_water_fraction = 0.0;             // over all regions (NaN if none observed)
+  std::optional<IdentifiabilityMetrics> identifiability;  // if MetricsConfig::identifiability is set
 };
 
 // The whole evaluation. `frames` are all frames integrated into the map (with none, recall is NaN

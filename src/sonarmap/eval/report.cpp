@@ -115,6 +115,30 @@ nlohmann::json toJson(const EvaluationResult& r) {
                      {"observed", r.open_water_observed},
                      {"occupied", r.open_water_occupied},
                      {"fraction", num(r.open_water_fraction)}};
+  if (r.identifiability) {
+    const auto& id = *r.identifiability;
+    auto counts = [](const IdentifiabilityCounts& n) {
+      return nlohmann::json{{"free_space", n.free_space},         {"silent_arc", n.silent_arc},
+                            {"shared", n.shared},                 {"hidden", n.hidden},
+                            {"unseen", n.unseen},                 {"identifiable", n.identifiable()},
+                            {"unidentifiable", n.unidentifiable()}, {"best_phantom_rate", num(n.best_phantom_rate)}};
+    };
+    nlohmann::json sweep = nlohmann::json::array();
+    for (size_t k = 0; k < id.sweep.size() && k < r.pr_curve.points.size(); ++k) {
+      nlohmann::json e = counts(id.sweep[k]);
+      e["threshold"] = r.pr_curve.points[k].threshold;
+      e["recall"] = num(r.pr_curve.points[k].recall);
+      e["phantom_rate"] = num(r.pr_curve.points[k].phantom_rate);
+      sweep.push_back(e);
+    }
+    j["identifiability"] = {{"pooling", id.config.pooling},
+                            {"azimuth_rays_per_beam", id.config.azimuth_rays_per_beam},
+                            {"elevation_rays", id.elevation_rays},
+                            {"refinement_depth", id.config.refinement_depth},
+                            {"rays_cast", id.rays_cast},
+                            {"phantoms", counts(id.at_threshold)},
+                            {"sweep", sweep}};
+  }
   return j;
 }
 
@@ -157,6 +181,13 @@ std::string formatReport(const EvaluationResult& r) {
     << ", F1 " << fmt(r.solid_inclusive.f1_solids_correct) << " (not a headline figure)\n";
   o << "  PR-curve area        " << fmt(r.pr_curve.area) << "  (surface precision; recall span " << fmt(r.pr_curve.recall_min)
     << " … " << fmt(r.pr_curve.recall_max) << ")\n";
+  if (r.identifiability) {
+    const auto& a = r.identifiability->at_threshold;
+    o << "  identifiability      of " << c.phantom << " phantoms: " << a.identifiable() << " identifiable (" << a.free_space
+      << " by first-return free space, " << a.silent_arc << " by a silent arc only), " << a.unidentifiable()
+      << " not (" << a.shared << " share every arc with a surface, " << a.hidden << " hidden, " << a.unseen
+      << " unseen); best phantom rate at this recall " << pct(a.best_phantom_rate) << "\n";
+  }
   if (!r.open_water.empty()) {
     o << "  open water           " << r.open_water_occupied << " occupied of " << r.open_water_observed << " observed ("
       << pct(r.open_water_fraction) << ")\n";
