@@ -13,3 +13,8 @@ find_package(CLI11 REQUIRED)
 # Debian's OpenVDB ships its FindOpenVDB.cmake module here.
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)
+# xxHash (Debian libxxhash-dev), header-only here (XXH_INLINE_ALL): the map file's checksums.
+find_path(XXHASH_INCLUDE_DIR xxhash.h)
+if(NOT XXHASH_INCLUDE_DIR)
+  message(FATAL_ERROR "xxhash.h not found: install libxxhash-dev (scripts/setup.sh); the map file's checksums use XXH3")
+endif()

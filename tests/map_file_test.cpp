@@ -1,7 +1,9 @@
 // The sonarmap map file (OpenVDB): bit-exact round trips, corruption detection, atomic saves.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <fstream>
@@ -15,6 +17,12 @@
 #include <openvdb/openvdb.h>
 
 #include "sonarmap/io/map_file.h"
+#include "sonarmap/io/map_file_stream.h"
+#include "map_file_fixture.h"
+#include "test_data.h"
+
+#define XXH_INLINE_ALL
+#include <xxhash.h>
 
 namespace sonarmap {
 namespace {
@@ -436,6 +444,168 @@ TEST(MapFile, LeafFilledGridsEqualGridsSetVoxelByVoxel) {
     expectSameTree(*probability, *openvdb::gridPtrCast<openvdb::FloatGrid>(find("probability")), "probability");
   }
   EXPECT_EQ(block_sizes, (std::set<int>{1, 2, 4, 8, 16}));
+  fs::remove_all(dir);
+}
+
+// --- format versions ---------------------------------------------------------------------------------
+
+// The data checksum's bytes written out plainly, field by field (docs/map.md), for a reference hash.
+std::string dataChecksumBytes(const map::OccupancyMap& m, std::uint32_t version) {
+  std::string out;
+  const auto put = [&](std::uint64_t v, int n) {
+    for (int i = 0; i < n; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xffu));
+  };
+  const auto& c = m.config();
+  put(version, 4);
+  put(std::bit_cast<std::uint64_t>(c.voxel_size), 8);
+  put(static_cast<std::uint32_t>(c.block_size), 4);
+  for (double d : {c.clamp_low, c.clamp_high, c.occupancy_threshold, c.threshold_lambda}) put(std::bit_cast<std::uint64_t>(d), 8);
+  std::vector<map::Index3> blocks;
+  for (const auto& [index, block] : m.layer().blocks()) blocks.push_back(index);
+  std::sort(blocks.begin(), blocks.end(), [](const map::Index3& a, const map::Index3& b) {
+    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+  });
+  put(blocks.size(), 8);
+  for (const auto& b : blocks) {
+    for (int a = 0; a < 3; ++a) put(static_cast<std::uint64_t>(b[a]), 8);
+    const auto* block = m.layer().findBlock(b);
+    if (!block) continue;  // listed above: never
+    for (const auto& v : block->voxels()) {
+      put(std::bit_cast<std::uint32_t>(v.log_odds), 4);
+      put(v.observations, 4);
+    }
+  }
+  return out;
+}
+
+std::uint64_t fnv1a64(const std::string& bytes) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char b : bytes) h = (h ^ b) * 1099511628211ULL;
+  return h;
+}
+
+std::string hex16(std::uint64_t v) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+// The digits after a file-checksum key and the file's bytes with them replaced by the placeholder.
+std::pair<std::string, std::string> fileChecksumOf(const std::string& bytes, const std::string& key) {
+  const size_t at = bytes.find(key);
+  EXPECT_NE(at, std::string::npos) << key;
+  if (at == std::string::npos) return {};
+  const size_t pos = at + key.size() + 4 + 6 + 4;  // name, then type "string" and value lengths
+  std::string placeholder = bytes;
+  placeholder.replace(pos, 16, "................");
+  return {bytes.substr(pos, 16), placeholder};
+}
+
+TEST(MapFile, SavesVersion2WithXxh3ChecksumsOfTheDocumentedBytes) {
+  const std::string dir = tempDir("v2");
+  for (std::uint32_t seed : {1u, 5u}) {
+    const auto m = randomMap(seed, 12);
+    const std::string path = dir + "/m.vdb";
+    io::saveMap(m, path);
+    // The data checksum: XXH3-64 of the byte sequence written out field by field, as stored.
+    const std::string data = dataChecksumBytes(m, 2);
+    EXPECT_EQ(io::mapChecksum(m), XXH3_64bits(data.data(), data.size()));
+    openvdb::initialize();
+    openvdb::io::File file(path);
+    file.open(false);
+    const auto grid = file.readGridMetadata("log_odds");
+    file.close();
+    EXPECT_EQ(grid->metaValue<std::int32_t>("sonarmap_format_version"), 2);
+    EXPECT_EQ(grid->metaValue<std::string>("checksum_xxh3_64"), hex16(XXH3_64bits(data.data(), data.size())));
+    EXPECT_FALSE(grid->getMetadata<openvdb::StringMetadata>("checksum_fnv1a64"));
+    // The file checksum: XXH3-64 of every byte, its own digits read as '.'.
+    const std::string bytes = readBytes(path);
+    EXPECT_EQ(bytes.find("sonarmap_file_checksum_fnv1a64"), std::string::npos);
+    const auto [digits, placeholder] = fileChecksumOf(bytes, "sonarmap_file_checksum_xxh3_64");
+    EXPECT_EQ(digits, hex16(XXH3_64bits(placeholder.data(), placeholder.size())));
+    expectBitExact(m, io::loadMap(path));
+  }
+  fs::remove_all(dir);
+}
+
+TEST(MapFile, ReadsTheCheckedInVersion1File) {
+  // tests/data/maps/v1_fixture.vdb was written by the version-1 writer (FNV-1a 64 checksums).
+  const std::string path = test::testData("maps/v1_fixture.vdb");
+  const std::string bytes = readBytes(path);
+  const map::OccupancyMap expected = test::v1FixtureMap();
+  // It is a version-1 file: FNV-1a of the same field-by-field bytes, and of the whole file.
+  const auto [digits, placeholder] = fileChecksumOf(bytes, "sonarmap_file_checksum_fnv1a64");
+  EXPECT_EQ(digits, hex16(fnv1a64(placeholder)));
+  EXPECT_NE(bytes.find("05f19b29130d3c9a"), std::string::npos);  // its data checksum, README.md
+  EXPECT_EQ(hex16(fnv1a64(dataChecksumBytes(expected, 1))), "05f19b29130d3c9a");
+  expectBitExact(expected, io::loadMap(path));
+  // The streaming reader visits the same stored voxels.
+  std::size_t stored = 0, same = 0;
+  io::MapFileStream stream(path);
+  stream.forEachStoredVoxel([&](const map::Index3& i, const map::OccupancyVoxel& v) {
+    ++stored;
+    const auto* e = expected.layer().findVoxel(i);
+    same += e && std::bit_cast<std::uint32_t>(e->log_odds) == std::bit_cast<std::uint32_t>(v.log_odds) &&
+            e->observations == v.observations;
+  });
+  std::size_t expected_stored = 0;
+  expected.layer().forEachVoxel([&](const map::Index3&, const map::OccupancyVoxel& v) {
+    expected_stored += v.observations != 0 || std::bit_cast<std::uint32_t>(v.log_odds) != 0;
+  });
+  EXPECT_EQ(stored, expected_stored);
+  EXPECT_EQ(same, expected_stored);
+  // Saved again it becomes a version-2 file of the same map.
+  const std::string dir = tempDir("v1_resave");
+  io::saveMap(io::loadMap(path), dir + "/m.vdb");
+  EXPECT_NE(readBytes(dir + "/m.vdb").find("sonarmap_file_checksum_xxh3_64"), std::string::npos);
+  expectBitExact(expected, io::loadMap(dir + "/m.vdb"));
+  fs::remove_all(dir);
+}
+
+TEST(MapFile, Version1ChecksumsStillCatchCorruption) {
+  const std::string dir = tempDir("v1_corrupt");
+  const std::string bytes = readBytes(test::testData("maps/v1_fixture.vdb"));
+  const std::string bad = dir + "/bad.vdb";
+  // A flipped byte every ~1/200 of the file: the FNV-1a file checksum refuses each.
+  for (size_t pos = 0; pos < bytes.size(); pos += bytes.size() / 200) {
+    std::string flipped = bytes;
+    flipped[pos] = static_cast<char>(flipped[pos] ^ 0x10);
+    writeBytes(bad, flipped);
+    EXPECT_THROW(io::loadMap(bad), std::runtime_error) << "byte " << pos;
+  }
+  // One voxel changed through OpenVDB and the file checksum re-stamped (with FNV-1a: the file keeps
+  // its version-1 key): the version-1 data checksum tells.
+  writeBytes(bad, bytes);
+  rewriteWithOpenVdb(bad, [](openvdb::GridPtrVec& grids, openvdb::MetaMap&) {
+    for (auto& g : grids)
+      if (g->getName() == "log_odds") {
+        auto it = openvdb::gridPtrCast<openvdb::FloatGrid>(g)->beginValueOn();
+        it.setValue(std::bit_cast<float>(std::bit_cast<std::uint32_t>(*it) ^ 1u));
+      }
+  });
+  const auto [digits, placeholder] = fileChecksumOf(readBytes(bad), "sonarmap_file_checksum_fnv1a64");
+  EXPECT_EQ(digits, hex16(fnv1a64(placeholder)));
+  const std::string msg = loadError(bad);
+  EXPECT_NE(msg.find("checksum mismatch (stored 05f19b29130d3c9a"), std::string::npos) << msg;
+  fs::remove_all(dir);
+}
+
+TEST(MapFile, AFutureVersionIsRefusedNamingTheVersionsRead) {
+  const std::string dir = tempDir("v3");
+  const std::string path = dir + "/m.vdb";
+  io::saveMap(randomMap(2, 4), path);
+  rewriteWithOpenVdb(path, [](openvdb::GridPtrVec& grids, openvdb::MetaMap&) {
+    for (auto& g : grids)
+      if (g->getName() == "log_odds") g->insertMeta("sonarmap_format_version", openvdb::Int32Metadata(3));
+  });
+  const std::string msg = loadError(path);
+  EXPECT_NE(msg.find(path + ": unsupported sonarmap map format version 3 (this build reads versions 1 to 2)"), std::string::npos) << msg;
+  try {
+    io::MapFileStream stream(path);
+    ADD_FAILURE() << "version 3 streamed";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("unsupported sonarmap map format version 3"), std::string::npos) << e.what();
+  }
   fs::remove_all(dir);
 }
 

@@ -195,6 +195,13 @@ TEST(Mapper, BlockingModeIsBitIdenticalToTheBatchIntegratorInBothFusionModes) {
         EXPECT_EQ(mapper.probability(p), expected.probability(p));
         EXPECT_EQ(mapper.classify(p), expected.classify(p));
       }
+      // takeMap() gives the same map (moved out of a shared map, which the mapper then no longer
+      // holds; a fused copy of per-sensor layers, which stay).
+      const map::OccupancyMap taken = mapper.takeMap();
+      EXPECT_TRUE(test::sameMap(taken, expected, &why)) << toString(fusion) << " takeMap: " << why;
+      EXPECT_EQ(taken.layer().blockCount(), expected.layer().blockCount());
+      EXPECT_EQ(mapper.snapshot().layer().blockCount(),
+                fusion == integrate::FusionMode::kSharedMap ? 0u : expected.layer().blockCount());
     }
   }
 }
@@ -432,6 +439,7 @@ TEST(Mapper, MemoryBoundEvictsFarBlocksAndTheStoreRoundTripRestoresThemExactly) 
   EXPECT_EQ(st.store_errors, 0u);
   std::string why;
   EXPECT_TRUE(test::sameMap(mapper.snapshot(true), expected, &why)) << why;
+  EXPECT_TRUE(test::sameMap(mapper.takeMap(), expected, &why)) << "takeMap with blocks in the store: " << why;
   // Without a store the far blocks are simply forgotten: fewer blocks, and never more than the bound.
   Mapper forgetful(c, s.sensors);
   pushAll(forgetful, s);

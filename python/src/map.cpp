@@ -157,10 +157,10 @@ and return one value per point, the voxel containing each point (no interpolatio
            "The voxels classified OCCUPIED, as voxels() returns them.")
       .def("summary", &summaryDict, "Counts and extents (what `sonarmap info` prints) as a dict.")
       .def("checksum", &io::mapChecksum,
-           "FNV-1a 64 over the map parameters, the sorted block indices and every voxel (what load verifies).")
+           "XXH3-64 over the map parameters, the sorted block indices and every voxel (what save writes and load verifies in a version-2 file).")
       .def("save", [](const OccupancyMap& o, const std::string& path, bool probability_grid) { io::saveMap(o, path, {probability_grid}); },
            py::arg("path"), py::arg("probability_grid") = false,
-           "Writes the map file (OpenVDB, format sonarmap-map/1) atomically; RuntimeError naming the file on failure.")
+           "Writes the map file (OpenVDB, format sonarmap-map/2) atomically; RuntimeError naming the file on failure.")
       .def_static("load", &io::loadMap, py::arg("path"),
                   "Reads a map file; RuntimeError naming the file when it is missing, not a sonarmap map, or fails its checksum.")
       .def("export", [](const OccupancyMap& o, const std::string& path, const std::string& format) {

@@ -596,6 +596,19 @@ map::OccupancyMap Mapper::snapshot(const AlignedBox& region) const {
   return fuseLocked(blocks, true);
 }
 
+map::OccupancyMap Mapper::takeMap() {
+  {
+    const std::unique_lock lock(map_mutex_);
+    // One layer's snapshot is a copy of every block of it (maps_[0] has config_.map, see resetMap).
+    if (maps_.size() == 1 && stored_[0].empty()) {
+      map::OccupancyMap taken = std::move(maps_[0]);
+      maps_[0] = map::OccupancyMap(config_.map);
+      return taken;
+    }
+  }
+  return snapshot();
+}
+
 map::OccupancyMap Mapper::snapshotBlocks(const std::vector<map::Index3>& blocks) const {
   const std::shared_lock lock(map_mutex_);
   return fuseLocked(blocks, false);

@@ -144,6 +144,10 @@ class Mapper {
   map::OccupancyMap snapshot(const AlignedBox& region) const;
   // The fused copies of the given blocks (those not in memory are skipped), e.g. the changed blocks.
   map::OccupancyMap snapshotBlocks(const std::vector<map::Index3>& blocks) const;
+  // For the end of a run (after finish()): the map snapshot() would return, moved out rather than
+  // copied when it is one shared layer with no block in the store (the lakebed's copy was 2.7 % of
+  // `sonarmap map`); the mapper's map is then empty. Otherwise a snapshot(), the mapper unchanged.
+  map::OccupancyMap takeMap();
   // Calls read(map) under the shared lock with the map sensor `sensor` updates (the shared map, or its
   // layer). For consumers that need the live map itself, e.g. an incremental ESDF in the frame
   // callback; `read` must not call the Mapper's functions that write the map (resetMap, clearMap).

@@ -166,7 +166,7 @@ MappingResult runMapping(MappingSource& source, const MappingConfig& given_confi
                                " frames were not integrated (" + std::to_string(s.rejected) + " failed)");
   result.frames = std::move(records);
   result.pose_inflated_sigmas = std::move(inflated);
-  result.map = mapper.snapshot();
+  result.map = mapper.takeMap();  // moved, not copied, for a shared map held in memory
   result.total_s = since(t_start);
   return result;
 }

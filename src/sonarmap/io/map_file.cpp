@@ -14,7 +14,9 @@
 #include <optional>
 #include <cinttypes>
 #include <cstdio>
+#include <cstddef>
 #include <cstring>
+#include <string_view>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
@@ -23,6 +25,10 @@
 
 #include "sonarmap/io/atomic_file.h"
 #include "sonarmap/io/map_file_stream.h"
+
+// xxHash (Debian libxxhash-dev), compiled in here: XXH3-64 is the checksum of format version 2.
+#define XXH_INLINE_ALL
+#include <xxhash.h>
 
 namespace sonarmap::io {
 namespace {
@@ -50,6 +56,37 @@ struct Fnv {
     bytes(b, 4);
   }
   void f64(double v) { u64(std::bit_cast<std::uint64_t>(v)); }
+  std::uint64_t digest() const { return h; }
+};
+
+// XXH3-64 (seed 0) over the same byte sequence as Fnv: the checksum of format version 2. FNV-1a is a
+// serial chain of one multiply per byte (~4 cycles per byte: 0.17 s for the lakebed's 135 MB of
+// voxels); XXH3 reads 32 bytes at a time in parallel lanes, about 50× faster.
+class Xxh3 {
+ public:
+  Xxh3() : state_(XXH3_createState()) {
+    if (!state_) throw std::bad_alloc();
+    XXH3_64bits_reset(state_.get());
+  }
+  void bytes(const void* data, size_t n) { XXH3_64bits_update(state_.get(), data, n); }
+  void u64(std::uint64_t v) {
+    unsigned char b[8];
+    for (int i = 0; i < 8; ++i) b[i] = static_cast<unsigned char>(v >> (8 * i));
+    bytes(b, 8);
+  }
+  void u32(std::uint32_t v) {
+    unsigned char b[4];
+    for (int i = 0; i < 4; ++i) b[i] = static_cast<unsigned char>(v >> (8 * i));
+    bytes(b, 4);
+  }
+  void f64(double v) { u64(std::bit_cast<std::uint64_t>(v)); }
+  std::uint64_t digest() const { return XXH3_64bits_digest(state_.get()); }
+
+ private:
+  struct Free {
+    void operator()(XXH3_state_t* s) const { XXH3_freeState(s); }
+  };
+  std::unique_ptr<XXH3_state_t, Free> state_;
 };
 
 std::string hex64(std::uint64_t v) {
@@ -61,8 +98,16 @@ std::string hex64(std::uint64_t v) {
 // Whole-file checksum: file-level metadata string of 16 hex digits, computed over every byte of the
 // file with those 16 digits replaced by the placeholder. Checked before OpenVDB parses anything, so a
 // corrupt file never reaches its decoder (a flipped length field can make that allocate gigabytes).
-constexpr const char* kFileChecksumKey = "sonarmap_file_checksum_fnv1a64";
+// The key names the hash: FNV-1a 64 in version-1 files, XXH3-64 since version 2 (the same length, so
+// the digits sit at the same offset after either).
+constexpr const char* kFileChecksumKeyV1 = "sonarmap_file_checksum_fnv1a64";
+constexpr const char* kFileChecksumKey = "sonarmap_file_checksum_xxh3_64";
+static_assert(std::char_traits<char>::length(kFileChecksumKeyV1) == std::char_traits<char>::length(kFileChecksumKey));
+constexpr size_t kFileChecksumKeySize = std::char_traits<char>::length(kFileChecksumKey);
 constexpr const char* kChecksumPlaceholder = "................";
+// The data checksum's metadata key on the "log_odds" grid, by format version.
+constexpr const char* kDataChecksumKeyV1 = "checksum_fnv1a64";
+constexpr const char* kDataChecksumKey = "checksum_xxh3_64";
 // OpenVDB writes a metadata entry as: name (uint32 length + bytes), type name (uint32 length +
 // "string"), value (uint32 length + bytes). The value digits start this far after the name.
 constexpr size_t kChecksumValueOffset = 4 + 6 + 4;
@@ -76,15 +121,28 @@ std::string readAll(const std::string& path, const std::string& name) {
   return bytes;
 }
 
-// Position of the 16 checksum digits in `bytes`, or npos.
-size_t checksumPosition(const std::string& bytes) {
-  const size_t key = bytes.find(kFileChecksumKey);
-  if (key == std::string::npos) return key;
-  const size_t pos = key + std::strlen(kFileChecksumKey) + kChecksumValueOffset;
+// The first file-checksum key in `text` (either version's) and the hash it names.
+struct ChecksumKeyAt {
+  size_t at = std::string::npos;  // offset of the key, npos if none
+  bool fnv = false;               // the version-1 key (FNV-1a 64), else XXH3-64
+};
+ChecksumKeyAt findChecksumKey(std::string_view text) {
+  const size_t v2 = text.find(kFileChecksumKey), v1 = text.find(kFileChecksumKeyV1);
+  if (v1 < v2) return {v1, true};
+  return {v2, false};
+}
+
+// Position of the 16 checksum digits in `bytes` (npos if none) and the hash its key names.
+size_t checksumPosition(const std::string& bytes, bool& fnv) {
+  const ChecksumKeyAt key = findChecksumKey(bytes);
+  fnv = key.fnv;
+  if (key.at == std::string::npos) return key.at;
+  const size_t pos = key.at + kFileChecksumKeySize + kChecksumValueOffset;
   return pos + 16 <= bytes.size() ? pos : std::string::npos;
 }
 
-std::uint64_t fnvBytes(const std::string& bytes) {
+std::uint64_t fileHash(const std::string& bytes, bool fnv) {
+  if (!fnv) return XXH3_64bits(bytes.data(), bytes.size());
   Fnv f;
   f.bytes(bytes.data(), bytes.size());
   return f.h;
@@ -92,10 +150,11 @@ std::uint64_t fnvBytes(const std::string& bytes) {
 
 void stampFileChecksumAs(const std::string& file, const std::string& name) {
   std::string bytes = readAll(file, name);
-  const size_t pos = checksumPosition(bytes);
+  bool fnv = false;
+  const size_t pos = checksumPosition(bytes, fnv);
   if (pos == std::string::npos) throw std::runtime_error(name + ": no '" + std::string(kFileChecksumKey) + "' metadata to stamp");
   bytes.replace(pos, 16, kChecksumPlaceholder);
-  const std::string digits = hex64(fnvBytes(bytes));
+  const std::string digits = hex64(fileHash(bytes, fnv));
   std::fstream io(file, std::ios::binary | std::ios::in | std::ios::out);
   io.seekp(static_cast<std::streamoff>(pos));
   io.write(digits.data(), 16);
@@ -149,31 +208,52 @@ openvdb::Coord toCoord(const map::Index3& i, const std::string& path) {
   return openvdb::Coord(static_cast<std::int32_t>(i.x()), static_cast<std::int32_t>(i.y()), static_cast<std::int32_t>(i.z()));
 }
 
-}  // namespace
-
-std::uint64_t mapChecksum(const map::OccupancyMap& map) {
+// The data checksum's byte sequence (the same for both versions but the version number it starts
+// with): the version, the map parameters, the block count, then per block in index order its index
+// and every voxel's (log-odds bits, count), all little-endian.
+template <class Hash>
+std::uint64_t hashMap(const map::OccupancyMap& map, int version) {
   const auto& c = map.config();
-  Fnv fnv;
-  fnv.u32(static_cast<std::uint32_t>(kMapFormatVersion));
-  fnv.f64(c.voxel_size);
-  fnv.u32(static_cast<std::uint32_t>(c.block_size));
-  fnv.f64(c.clamp_low);
-  fnv.f64(c.clamp_high);
-  fnv.f64(c.occupancy_threshold);
-  fnv.f64(c.threshold_lambda);
+  Hash hash;
+  hash.u32(static_cast<std::uint32_t>(version));
+  hash.f64(c.voxel_size);
+  hash.u32(static_cast<std::uint32_t>(c.block_size));
+  hash.f64(c.clamp_low);
+  hash.f64(c.clamp_high);
+  hash.f64(c.occupancy_threshold);
+  hash.f64(c.threshold_lambda);
   const auto blocks = sortedBlocks(map);
-  fnv.u64(blocks.size());
+  hash.u64(blocks.size());
+  // A voxel in memory is (float, uint32) without padding: on a little-endian machine its bytes are
+  // the sequence above, so a block's voxels are hashed as they lie.
+  constexpr bool kVoxelsAsStored = std::endian::native == std::endian::little && sizeof(map::OccupancyVoxel) == 8 &&
+                                   offsetof(map::OccupancyVoxel, log_odds) == 0 && offsetof(map::OccupancyVoxel, observations) == 4;
   for (const auto& [b, block] : blocks) {
-    for (int a = 0; a < 3; ++a) fnv.u64(static_cast<std::uint64_t>(b[a]));
-    for (const auto& v : block->voxels()) {
-      fnv.u32(std::bit_cast<std::uint32_t>(v.log_odds));
-      fnv.u32(v.observations);
+    for (int a = 0; a < 3; ++a) hash.u64(static_cast<std::uint64_t>(b[a]));
+    const auto& voxels = block->voxels();
+    if constexpr (kVoxelsAsStored) {
+      hash.bytes(voxels.data(), voxels.size() * sizeof(map::OccupancyVoxel));
+    } else {
+      for (const auto& v : voxels) {
+        hash.u32(std::bit_cast<std::uint32_t>(v.log_odds));
+        hash.u32(v.observations);
+      }
     }
   }
-  return fnv.h;
+  return hash.digest();
 }
 
+// The data checksum of format `version` (1: FNV-1a 64, 2: XXH3-64).
+std::uint64_t mapChecksumOfVersion(const map::OccupancyMap& map, int version) {
+  return version == 1 ? hashMap<Fnv>(map, 1) : hashMap<Xxh3>(map, version);
+}
+
+}  // namespace
+
+std::uint64_t mapChecksum(const map::OccupancyMap& map) { return mapChecksumOfVersion(map, kMapFormatVersion); }
+
 namespace {
+
 
 // The stored voxels (isStored) of one OpenVDB leaf (8³ voxels at an origin that is a multiple of 8),
 // in the map's memory order, with their offsets in the leaf (LeafNode::coordToOffset).
@@ -284,7 +364,7 @@ openvdb::GridPtrVec mapToGrids(const map::OccupancyMap& map, const std::string& 
   log_odds->insertMeta("threshold_lambda", openvdb::DoubleMetadata(c.threshold_lambda));
   log_odds->insertMeta("stored_voxels", openvdb::Int64Metadata(stored));
   log_odds->insertMeta("block_count", openvdb::Int64Metadata(static_cast<std::int64_t>(layer.blockCount())));
-  log_odds->insertMeta("checksum_fnv1a64", openvdb::StringMetadata(hex64(mapChecksum(map))));
+  log_odds->insertMeta(kDataChecksumKey, openvdb::StringMetadata(hex64(mapChecksum(map))));
   log_odds->setGridClass(openvdb::GRID_UNKNOWN);
   log_odds->setSaveFloatAsHalf(false);
   openvdb::GridPtrVec grids{log_odds, observations, blocks};
@@ -345,6 +425,13 @@ std::string coordText(const openvdb::Coord& c) {
 
 }  // namespace
 
+void requireReadableMapVersion(int version, const std::string& path) {
+  if (version < kOldestMapFormatVersion || version > kMapFormatVersion)
+    throw std::runtime_error(path + ": unsupported sonarmap map format version " + std::to_string(version) +
+                             " (this build reads versions " + std::to_string(kOldestMapFormatVersion) + " to " +
+                             std::to_string(kMapFormatVersion) + ")");
+}
+
 void verifyMapFileChecksum(const std::string& path) {
   constexpr size_t kChunk = size_t{1} << 20;
   std::ifstream in(path, std::ios::binary);
@@ -353,9 +440,11 @@ void verifyMapFileChecksum(const std::string& path) {
   char magic[4] = {};
   if (size < 8 || !in.read(magic, 4) || std::memcmp(magic, "\x20\x42\x44\x56", 4) != 0)
     throw std::runtime_error(path + ": not an OpenVDB file (bad magic number)");
-  // Pass 1: where the 16 digits are (the first occurrence of the key, as checksumPosition).
-  const std::string key = kFileChecksumKey;
+  // Pass 1: where the 16 digits are (the first occurrence of a key, as checksumPosition) and which
+  // hash the key names.
+  const size_t key_size = kFileChecksumKeySize;
   size_t pos = std::string::npos;
+  bool fnv = false;
   {
     in.seekg(0);
     std::string window;
@@ -366,22 +455,25 @@ void verifyMapFileChecksum(const std::string& path) {
       const auto got = static_cast<size_t>(in.gcount());
       if (got == 0) break;
       window.append(chunk.data(), got);
-      const size_t k = window.find(key);
-      if (k != std::string::npos) {
-        pos = window_start + k + key.size() + kChecksumValueOffset;
-      } else if (window.size() >= key.size()) {  // keep the tail a key could start in
-        const size_t keep = key.size() - 1;
+      const ChecksumKeyAt k = findChecksumKey(window);
+      if (k.at != std::string::npos) {
+        pos = window_start + k.at + key_size + kChecksumValueOffset;
+        fnv = k.fnv;
+      } else if (window.size() >= key_size) {  // keep the tail a key could start in
+        const size_t keep = key_size - 1;
         window_start += window.size() - keep;
         window.erase(0, window.size() - keep);
       }
     }
   }
   if (pos == std::string::npos || pos + 16 > size)
-    throw std::runtime_error(path + ": not a sonarmap map file, or truncated/corrupt (no '" + std::string(kFileChecksumKey) + "' metadata)");
-  // Pass 2: FNV-1a over every byte, the 16 digits read as the placeholder.
+    throw std::runtime_error(path + ": not a sonarmap map file, or truncated/corrupt (no '" + std::string(kFileChecksumKey) +
+                             "' or '" + kFileChecksumKeyV1 + "' metadata)");
+  // Pass 2: the key's hash over every byte, the 16 digits read as the placeholder.
   in.clear();
   in.seekg(0);
   Fnv f;
+  Xxh3 x;
   std::string stored;
   std::vector<char> chunk(kChunk);
   size_t offset = 0;
@@ -396,10 +488,13 @@ void verifyMapFileChecksum(const std::string& path) {
         chunk[i] = '.';
       }
     }
-    f.bytes(chunk.data(), got);
+    if (fnv)
+      f.bytes(chunk.data(), got);
+    else
+      x.bytes(chunk.data(), got);
     offset += got;
   }
-  const std::string computed = hex64(f.h);
+  const std::string computed = hex64(fnv ? f.digest() : x.digest());
   if (stored != computed)
     throw std::runtime_error(path + ": file checksum mismatch (stored " + stored + ", computed " + computed +
                              "): the file is corrupt or truncated");
@@ -431,9 +526,7 @@ map::OccupancyMap loadMap(const std::string& path) {
   const std::string format = meta<std::string, openvdb::StringMetadata>(*log_odds, "sonarmap_format", path);
   if (format != kMapFormat) throw std::runtime_error(path + ": not a sonarmap map file (format '" + format + "')");
   const int version = meta<int, openvdb::Int32Metadata>(*log_odds, "sonarmap_format_version", path);
-  if (version != kMapFormatVersion)
-    throw std::runtime_error(path + ": unsupported sonarmap map format version " + std::to_string(version) +
-                             " (this build reads version " + std::to_string(kMapFormatVersion) + ")");
+  requireReadableMapVersion(version, path);
   map::OccupancyMapConfig c;
   c.voxel_size = meta<double, openvdb::DoubleMetadata>(*log_odds, "voxel_size_m", path);
   c.block_size = meta<int, openvdb::Int32Metadata>(*log_odds, "block_size", path);
@@ -441,7 +534,9 @@ map::OccupancyMap loadMap(const std::string& path) {
   c.clamp_high = meta<double, openvdb::DoubleMetadata>(*log_odds, "clamp_high", path);
   c.occupancy_threshold = meta<double, openvdb::DoubleMetadata>(*log_odds, "occupancy_threshold", path);
   c.threshold_lambda = meta<double, openvdb::DoubleMetadata>(*log_odds, "threshold_lambda", path);
-  const std::string stored_checksum = meta<std::string, openvdb::StringMetadata>(*log_odds, "checksum_fnv1a64", path);
+  // Versions 1 and 2 differ only in the checksums' hash (FNV-1a 64, XXH3-64) and their keys.
+  const std::string stored_checksum =
+      meta<std::string, openvdb::StringMetadata>(*log_odds, version == 1 ? kDataChecksumKeyV1 : kDataChecksumKey, path);
   const std::int64_t stored_voxels = meta<std::int64_t, openvdb::Int64Metadata>(*log_odds, "stored_voxels", path);
 
   std::optional<map::OccupancyMap> result;
@@ -489,7 +584,7 @@ map::OccupancyMap loadMap(const std::string& path) {
     v->log_odds = *it;
     v->observations = std::bit_cast<std::uint32_t>(count);
   }
-  const std::string checksum = hex64(mapChecksum(m));
+  const std::string checksum = hex64(mapChecksumOfVersion(m, version));
   if (checksum != stored_checksum && !kFuzzingBuild)
     throw std::runtime_error(path + ": checksum mismatch (stored " + stored_checksum + ", computed " + checksum +
                              "): the file is corrupt");

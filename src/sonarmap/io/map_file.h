@@ -1,6 +1,6 @@
 #pragma once
-// The sonarmap map file: an OpenVDB file (format "sonarmap-map/1") holding one occupancy map
-// bit-exactly. See docs/map.md for the layout; in short:
+// The sonarmap map file: an OpenVDB file (format "sonarmap-map", version 2) holding one occupancy
+// map bit-exactly. See docs/map.md for the layout; in short:
 //
 //   grid "log_odds"      FloatGrid, one active voxel per stored voxel (its log-odds, 32-bit float)
 //   grid "observations"  Int32Grid, the same active voxels (the uint32 count, bit-cast to int32)
@@ -12,14 +12,19 @@
 // transform puts index (i, j, k) at the voxel centre ((i, j, k) + ½)·voxel_size, so other OpenVDB
 // tools see the map at its world position.
 //
-// OpenVDB files carry no checksum, so there are two of our own (both FNV-1a 64, as 16 hex digits):
-//   * file level: metadata "sonarmap_file_checksum_fnv1a64" over every byte of the file (with its
+// OpenVDB files carry no checksum, so there are two of our own (XXH3-64 of xxHash, seed 0, as 16 hex
+// digits):
+//   * file level: metadata "sonarmap_file_checksum_xxh3_64" over every byte of the file (with its
 //     own 16 digits replaced by '.'), verified before OpenVDB parses anything — every flipped or
 //     missing byte is an error, and a corrupt length field never reaches OpenVDB's decoder;
-//   * data level: "checksum_fnv1a64" on the "log_odds" grid over the map parameters and the voxel
+//   * data level: "checksum_xxh3_64" on the "log_odds" grid over the map parameters and the voxel
 //     data (blocks sorted by index, voxels in block order), verified after decoding — it catches a
 //     file rewritten by another tool that changed the data.
 // The "log_odds" grid's metadata also carries the format name, its version and every map parameter.
+//
+// Version 1 files (until Dec 2026) are the same but for the hash: FNV-1a 64 under the keys
+// "sonarmap_file_checksum_fnv1a64" and "checksum_fnv1a64". Both readers read them; saveMap writes
+// version 2 (FNV-1a is one multiply per byte in a serial chain: a quarter of the lakebed's save).
 #include <cstdint>
 #include <string>
 
@@ -28,7 +33,8 @@
 namespace sonarmap::io {
 
 inline constexpr const char* kMapFormat = "sonarmap-map";
-inline constexpr int kMapFormatVersion = 1;
+inline constexpr int kMapFormatVersion = 2;        // what saveMap writes
+inline constexpr int kOldestMapFormatVersion = 1;  // the oldest loadMap and MapFileStream read
 
 struct SaveMapOptions {
   // Adds a fourth grid "probability" (FloatGrid, fog volume, p = logistic(l) of the observed voxels)
@@ -44,12 +50,13 @@ void saveMap(const map::OccupancyMap& map, const std::string& path, const SaveMa
 // map, of an unsupported version, inconsistent, or fails the checksum.
 map::OccupancyMap loadMap(const std::string& path);
 
-// The checksum loadMap verifies: FNV-1a 64 over the map parameters, the sorted block indices and
-// every voxel's (log-odds bits, observations) in block order.
+// The data checksum saveMap writes (kMapFormatVersion's): XXH3-64 over the format version, the map
+// parameters, the sorted block indices and every voxel's (log-odds bits, observations) in block order.
 std::uint64_t mapChecksum(const map::OccupancyMap& map);
 
 // Recomputes and writes the file-level checksum of an existing map file, for tools that rewrite a
-// map file with OpenVDB directly (keeping the file metadata entry). The data checksum is not changed.
+// map file with OpenVDB directly (keeping the file metadata entry; the hash its key names, FNV-1a 64
+// for a version-1 key). The data checksum is not changed.
 void stampFileChecksum(const std::string& path);
 
 // Counts and extents for `sonarmap info` and run.json.

@@ -58,9 +58,7 @@ MapFileStream::MapFileStream(const std::string& path, std::size_t max_voxels_per
   const std::string format = meta<std::string, openvdb::StringMetadata>(*header, "sonarmap_format", path);
   if (format != kMapFormat) throw std::runtime_error(path + ": not a sonarmap map file (format '" + format + "')");
   const int version = meta<int, openvdb::Int32Metadata>(*header, "sonarmap_format_version", path);
-  if (version != kMapFormatVersion)
-    throw std::runtime_error(path + ": unsupported sonarmap map format version " + std::to_string(version) +
-                             " (this build reads version " + std::to_string(kMapFormatVersion) + ")");
+  requireReadableMapVersion(version, path);
   config_.voxel_size = meta<double, openvdb::DoubleMetadata>(*header, "voxel_size_m", path);
   config_.block_size = meta<int, openvdb::Int32Metadata>(*header, "block_size", path);
   config_.clamp_low = meta<double, openvdb::DoubleMetadata>(*header, "clamp_low", path);

@@ -28,6 +28,9 @@ namespace sonarmap::io {
 // the file's size); throws std::runtime_error naming the file. loadMap and MapFileStream call it
 // first. (Implemented in map_file.cpp, beside the checksum it verifies.)
 void verifyMapFileChecksum(const std::string& path);
+// Throws std::runtime_error naming the file unless this build reads map format `version`
+// (kOldestMapFormatVersion … kMapFormatVersion).
+void requireReadableMapVersion(int version, const std::string& path);
 
 class MapFileStream {
  public:

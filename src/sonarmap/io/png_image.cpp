@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <stdexcept>
 
 #include "sonarmap/io/atomic_file.h"
@@ -107,12 +108,17 @@ bool finishDecoding(Decoder* d, png_bytepp rows) {
   return true;
 }
 
-// The decoded samples, one value per channel, row-major.
+// The decoded rows, as libpng leaves them (one sample per channel, 8-bit or host-order 16-bit).
 struct Decoded {
   Header header{};
-  std::vector<std::uint16_t> samples;
-  std::uint16_t at(std::size_t row, std::size_t col, int channel) const {
-    return samples[(row * header.width + col) * static_cast<std::size_t>(header.channels) + static_cast<std::size_t>(channel)];
+  std::unique_ptr<std::uint8_t[]> pixels;  // header.height × header.row_bytes; not zero-filled
+  const std::uint8_t* row(std::size_t y) const { return pixels.get() + y * header.row_bytes; }
+  std::uint16_t at(std::size_t row_index, std::size_t col, int channel) const {
+    const std::size_t i = col * static_cast<std::size_t>(header.channels) + static_cast<std::size_t>(channel);
+    if (header.bit_depth == 8) return row(row_index)[i];
+    std::uint16_t v;
+    std::memcpy(&v, row(row_index) + 2 * i, 2);
+    return v;
   }
 };
 
@@ -133,21 +139,11 @@ Decoded decode(const std::uint8_t* data, std::size_t size, const std::string& na
                              " pixels, more than the " + std::to_string(kMaxPngPixels) + " sonarmap reads");
   if (h.bit_depth != 8 && h.bit_depth != 16)
     throw std::runtime_error(name + ": unsupported PNG bit depth " + std::to_string(h.bit_depth));
-  std::vector<std::uint8_t> pixels(h.row_bytes * h.height);
+  // libpng writes every byte of every row: no zero-filling first.
+  out.pixels.reset(new std::uint8_t[h.row_bytes * h.height]);
   std::vector<png_bytep> rows(h.height);
-  for (png_uint_32 y = 0; y < h.height; ++y) rows[y] = pixels.data() + static_cast<std::size_t>(y) * h.row_bytes;
+  for (png_uint_32 y = 0; y < h.height; ++y) rows[y] = out.pixels.get() + static_cast<std::size_t>(y) * h.row_bytes;
   if (!finishDecoding(&d, rows.data())) throw std::runtime_error(name + ": corrupt PNG: " + d.error);
-  const std::size_t n = static_cast<std::size_t>(h.width) * h.height * static_cast<std::size_t>(h.channels);
-  out.samples.resize(n);
-  if (h.bit_depth == 8) {
-    for (png_uint_32 y = 0; y < h.height; ++y)
-      for (std::size_t i = 0; i < h.width * static_cast<std::size_t>(h.channels); ++i)
-        out.samples[y * h.width * static_cast<std::size_t>(h.channels) + i] = rows[y][i];
-  } else {
-    for (png_uint_32 y = 0; y < h.height; ++y)
-      std::memcpy(out.samples.data() + y * h.width * static_cast<std::size_t>(h.channels), rows[y],
-                  h.width * static_cast<std::size_t>(h.channels) * 2);
-  }
   return out;
 }
 
@@ -158,6 +154,10 @@ std::vector<std::uint8_t> readFileBytes(const std::string& path) {
   if (!in) throw std::runtime_error(path + ": cannot open (" + (std::filesystem::exists(path) ? "not readable" : "no such file") + ")");
   std::vector<std::uint8_t> bytes;
   constexpr std::size_t kChunk = std::size_t{1} << 16;
+  // A regular file's size is known: one allocation (a pipe grows the buffer chunk by chunk).
+  std::error_code ec;
+  const std::uintmax_t known = std::filesystem::is_regular_file(path, ec) ? std::filesystem::file_size(path, ec) : 0;
+  if (!ec && known > 0 && known <= kMaxPngFileBytes) bytes.reserve(static_cast<std::size_t>(known) + kChunk);
   while (in) {
     if (bytes.size() > kMaxPngFileBytes)
       throw std::runtime_error(path + ": file is more than the " + std::to_string(kMaxPngFileBytes) + " bytes sonarmap reads as a PNG");
@@ -179,6 +179,22 @@ GreyPng decodeGreyPng(const std::uint8_t* data, std::size_t size, const std::str
   GreyPng out;
   out.bit_depth = h.bit_depth;
   out.image = PolarImage(static_cast<int>(h.height), static_cast<int>(h.width));
+  if (h.channels == 1) {  // grey, as sonar images are: the samples straight into the floats
+    for (std::size_t y = 0; y < h.height; ++y) {
+      float* dst = out.image.rowData(static_cast<int>(y));
+      const std::uint8_t* src = d.row(y);
+      if (h.bit_depth == 8) {
+        for (std::size_t x = 0; x < h.width; ++x) dst[x] = src[x];
+      } else {
+        for (std::size_t x = 0; x < h.width; ++x) {
+          std::uint16_t v;
+          std::memcpy(&v, src + 2 * x, 2);
+          dst[x] = v;
+        }
+      }
+    }
+    return out;
+  }
   for (std::size_t y = 0; y < h.height; ++y)
     for (std::size_t x = 0; x < h.width; ++x) {
       const std::uint16_t v = d.at(y, x, 0);
