@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <utility>
 
 #include "plan_wall_scene.h"
 #include "sonarmap/plan/planner.h"
@@ -44,6 +46,42 @@ TEST(Planner, GoesThroughTheWindowAndKeepsTheRadius) {
   const double hand = (via1 - start).norm() + (via2 - via1).norm() + (goal - via2).norm();
   EXPECT_LT(r.length, 1.05 * hand) << "hand path " << hand;
   EXPECT_GT(r.raw_waypoints, r.path.size());  // smoothing removed waypoints
+}
+
+// Where the straight segment is valid it is the path (the shortest one), found without A*; it keeps
+// R from the true wall and box faces at every half voxel. Through the window and beside the wall.
+TEST(Planner, TheStraightLineWhenItIsValidNeedsNoSearch) {
+  const WallScene scene;
+  const map::OccupancyMap m = scene.build();
+  esdf::EsdfMap field(m, {});
+  field.rebuild();
+  plan::PlannerConfig pc;
+  pc.radius = 0.4;
+  pc.margin = 0.2;
+  for (const auto& [start, goal] : {std::pair{Vec3(1.0, 1.0, 1.0), Vec3(1.5, 3.0, 3.0)}, std::pair{Vec3(1.0, 2.8, 2.2), Vec3(5.0, 2.8, 2.2)}}) {
+    SCOPED_TRACE("start " + std::to_string(start.x()) + " goal " + std::to_string(goal.x()));
+    ASSERT_TRUE(plan::isValidSegment(field, start, goal, pc.radius + pc.margin));
+    const plan::PlanResult r = plan::planPath(field, start, goal, pc);
+    ASSERT_TRUE(r.success()) << r.message;
+    ASSERT_EQ(r.path.size(), 2u);
+    EXPECT_EQ(r.path.front(), start);
+    EXPECT_EQ(r.path.back(), goal);
+    EXPECT_NEAR(r.length, (goal - start).norm(), 1e-12);
+    EXPECT_EQ(r.expanded, 0u);
+    EXPECT_GE(r.clearance.min, pc.radius + pc.margin);
+    double true_min = 1e9;
+    plan::samplePolyline(r.path, 0.5 * WallScene::kVoxel, [&](const Vec3& p) { true_min = std::min(true_min, trueClearance(scene, p)); });
+    EXPECT_GE(true_min, pc.radius);
+  }
+  // The window's straight line blocked (closed wall): A* runs and finds nothing.
+  WallScene closed;
+  closed.window = false;
+  const map::OccupancyMap mc = closed.build();
+  esdf::EsdfMap closed_field(mc, {});
+  closed_field.rebuild();
+  const plan::PlanResult r = plan::planPath(closed_field, Vec3(1.0, 2.8, 2.2), Vec3(5.0, 2.8, 2.2), pc);
+  EXPECT_FALSE(r.success());
+  EXPECT_GT(r.expanded, 0u);
 }
 
 TEST(Planner, ClosedWallMeansNoPathNotACrash) {

@@ -189,8 +189,21 @@ PlanResult planPath(const esdf::EsdfMap& esdf, const Vec3& start, const Vec3& go
   r.straight_line_length = (goal - start).norm();
   const Validity valid(esdf, config.radius + config.margin);
   const auto& layer = esdf.layer();
-  const std::vector<map::Index3> cells = astar(valid, layer.pointToVoxel(start), layer.pointToVoxel(goal), config, r.expanded);
-  if (cells.empty()) {
+  // The straight segment first: when it is valid it is the shortest path, and exactly what A* plus the
+  // shortcut pass would return (the pass joins the start to the farthest waypoint it can see: the
+  // goal), without A*'s expansions (781 k voxels and 3.1 s for the bridge passage at 0.1 m,
+  // docs/esdf_planning.md, Speed round 7).
+  std::vector<map::Index3> cells;
+  const bool straight = valid.segment(start, goal);
+  if (!straight) cells = astar(valid, layer.pointToVoxel(start), layer.pointToVoxel(goal), config, r.expanded);
+  if (straight) {
+    r.path = {start, goal};
+    r.raw_waypoints = 2;
+    r.status = PlanStatus::kSuccess;
+    r.message = "path found";
+    r.length = pathLength(r.path);
+    r.clearance = pathClearance(esdf, r.path, 0.5 * esdf.voxelSize());
+  } else if (cells.empty()) {
     r.status = PlanStatus::kNoPath;
     r.message = r.expanded > config.max_expansions ? "no path found within plan.max_expansions = " + std::to_string(config.max_expansions)
                                                    : "no path: the valid space around the start does not reach the goal";

@@ -8,7 +8,8 @@
 // clearance of a point can be up to one voxel diagonal below its voxel's value (half a diagonal from
 // the point to its voxel centre, half a diagonal from an obstacle voxel's centre to the surface).
 //
-// Algorithm (docs/esdf_planning.md says why this and not OMPL): A* over the valid voxels,
+// Algorithm (docs/esdf_planning.md says why this and not OMPL): the straight segment when it is valid
+// at every sample (the shortest path; what the rest would return too); otherwise A* over the valid voxels,
 // 26-connected, Euclidean step costs and heuristic; then clearance-keeping shortcut smoothing:
 // each waypoint is joined to the farthest later one whose straight segment is valid at every
 // sample (every half voxel). The result is no longer than the A* path and keeps R + margin.
@@ -51,7 +52,7 @@ struct PlanResult {
   double straight_line_length = 0;  // m, start to goal
   Clearance clearance;              // sampled every half voxel
   double planning_time_s = 0;       // wall clock, A* and smoothing
-  std::uint64_t expanded = 0;       // voxels expanded by A*
+  std::uint64_t expanded = 0;       // voxels expanded by A* (0: the straight line was valid, no A*)
   std::size_t raw_waypoints = 0;    // A* path before smoothing
 
   bool success() const { return status == PlanStatus::kSuccess; }
