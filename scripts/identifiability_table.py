@@ -42,7 +42,8 @@ def main():
         c = j["classes"]
         best = p["best_phantom_rate"]
         line = (f"{path}: phantom {100 * c['phantom_rate']:.1f} % ({c['phantom']}) at recall {j['recall']['recall']:.3f}; "
-                f"identifiable {p['identifiable']} ({p['free_space']} free space, {p['silent_arc']} silent arc), "
+                f"identifiable {p['identifiable']} ({p['free_space']} free space, {p['silent_arc']} silent arc, "
+                f"{p['silent_beyond_last']} silent beyond the last surface), "
                 f"unidentifiable {p['unidentifiable']} ({p['shared']} shared, {p['hidden']} hidden, {p['unseen']} unseen); "
                 f"best phantom rate {'n/a' if best is None else f'{100 * best:.1f} %'}")
         if recall is not None:

@@ -99,8 +99,18 @@ TEST(Identifiability, SilentArcsAndShadowsBehindAnObject) {
       {SonarDescription::Uniform("fwd", 64, 60 * kDeg, 400, 0.5, 20.0, 30 * kDeg), Pose::Identity()}};
   const ArcIdentifiability arcs(frames, gt, kS, unpooled());
   EXPECT_EQ(arcs.classify(Vec3(3.0, 0.0, 0.0)), ArcVerdict::kFreeSpace);   // in front of the box
-  // 8 m, elevation −3.6°: in line of sight, behind the first return, and nothing else at 8 m: silent.
-  EXPECT_EQ(arcs.classify(Vec3(8.0, 0.0, -0.5)), ArcVerdict::kSilentArc);
+  // 8 m, elevation −3.6°: in line of sight, behind the first return, and nothing else at 8 m: silent,
+  // and beyond the beam's last surface (the box ends at 6.02 m).
+  EXPECT_EQ(arcs.classify(Vec3(8.0, 0.0, -0.5)), ArcVerdict::kSilentBeyond);
+  EXPECT_TRUE(identifiable(ArcVerdict::kSilentBeyond));
+  // A wall at 12–13 m (z −3…3: elevations ±13–14°) puts a surface behind the silent arc: now it is
+  // silent before the beam's last surface.
+  AnalyticGroundTruth walled = gt;
+  AlignedBox wall;
+  wall.extend(Vec3(12.0, -5.0, -3.0));
+  wall.extend(Vec3(13.0, 5.0, 3.0));
+  walled.addBox(wall);
+  EXPECT_EQ(ArcIdentifiability(frames, walled, kS, unpooled()).classify(Vec3(8.0, 0.0, -0.5)), ArcVerdict::kSilentArc);
   // 8 m, elevation 11.3°: its ray meets the box's face at z = 5 tan 11.3° = 1.0: in the shadow.
   EXPECT_EQ(arcs.classify(Vec3(8.0, 0.0, 1.6)), ArcVerdict::kHidden);
   // Under the box (elevation −5.2°): range 5.52 m, in the bins of the box's own returns (its front

@@ -70,7 +70,7 @@ import json, sys
 j = json.load(open(sys.argv[1]))
 i = j["identifiability"]
 assert i["pooling"] == 1, i["pooling"]
-def total(c): return c["free_space"] + c["silent_arc"] + c["shared"] + c["hidden"] + c["unseen"]
+def total(c): return c["free_space"] + c["silent_arc"] + c["silent_beyond_last"] + c["shared"] + c["hidden"] + c["unseen"]
 assert total(i["phantoms"]) == j["classes"]["phantom"], (i["phantoms"], j["classes"])
 assert len(i["sweep"]) == len(j["pr_curve"]["points"])
 for s, p in zip(i["sweep"], j["pr_curve"]["points"]):

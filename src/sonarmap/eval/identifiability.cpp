@@ -40,6 +40,7 @@ const char* toString(ArcVerdict v) {
   switch (v) {
     case ArcVerdict::kFreeSpace: return "free_space";
     case ArcVerdict::kSilentArc: return "silent_arc";
+    case ArcVerdict::kSilentBeyond: return "silent_beyond_last";
     case ArcVerdict::kShared: return "shared";
     case ArcVerdict::kHidden: return "hidden";
     case ArcVerdict::kUnseen: return "unseen";
@@ -59,6 +60,7 @@ struct ArcIdentifiability::Frame {
   double tolerance = 0.0;       // m
   std::vector<float> hit;       // columns × elevations: range of the first surface on the ray (kNoHit: none)
   std::vector<int> first_bin;   // per pooled beam: the nearest bin holding a surface (range_bins: none)
+  std::vector<int> last_bin;    // per pooled beam: the farthest bin holding a surface (−1: none)
   std::vector<std::uint64_t> bits;  // per pooled beam, words_per_beam words: bins holding a surface
   int words_per_beam = 0;
 
@@ -80,6 +82,7 @@ struct ArcIdentifiability::Frame {
     bits[static_cast<size_t>(beam) * static_cast<size_t>(words_per_beam) + static_cast<size_t>(bin / 64)] |= std::uint64_t{1}
                                                                                                               << (bin % 64);
     first_bin[static_cast<size_t>(beam)] = std::min(first_bin[static_cast<size_t>(beam)], bin);
+    last_bin[static_cast<size_t>(beam)] = std::max(last_bin[static_cast<size_t>(beam)], bin);
   }
   bool marked(int beam, int bin) const {
     return (bits[static_cast<size_t>(beam) * static_cast<size_t>(words_per_beam) + static_cast<size_t>(bin / 64)] >>
@@ -130,6 +133,7 @@ ArcIdentifiability::ArcIdentifiability(const std::vector<FrameView>& views, cons
       f.tolerance = tolerance;
       f.hit.assign(static_cast<size_t>(f.columns) * static_cast<size_t>(f.elevations), kNoHit);
       f.first_bin.assign(static_cast<size_t>(f.pooled.beams), f.pooled.range_bins);
+      f.last_bin.assign(static_cast<size_t>(f.pooled.beams), -1);
       f.words_per_beam = (f.pooled.range_bins + 63) / 64;
       f.bits.assign(static_cast<size_t>(f.pooled.beams) * static_cast<size_t>(f.words_per_beam), 0);
       size_t cast = 0;
@@ -205,7 +209,8 @@ ArcVerdict ArcIdentifiability::classifyInFrame(size_t i, const Vec3& p) const {
   const int bin = f.binOf(s.range);
   if (bin < 0) return ArcVerdict::kUnseen;
   if (bin < f.first_bin[static_cast<size_t>(beam)]) return ArcVerdict::kFreeSpace;
-  return f.marked(beam, bin) ? ArcVerdict::kShared : ArcVerdict::kSilentArc;
+  if (f.marked(beam, bin)) return ArcVerdict::kShared;
+  return bin < f.last_bin[static_cast<size_t>(beam)] ? ArcVerdict::kSilentArc : ArcVerdict::kSilentBeyond;
 }
 
 ArcVerdict ArcIdentifiability::classify(const Vec3& p) const {

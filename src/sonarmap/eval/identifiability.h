@@ -61,12 +61,18 @@ struct IdentifiabilityConfig {
 enum class ArcVerdict : std::uint8_t {
   kFreeSpace,  // identifiable: in some frame in line of sight and in front of its beam's first return
   kSilentArc,  // identifiable: never in front of a first return, but in some frame on a silent arc
+               // nearer than its beam's last surface
+  kSilentBeyond,  // identifiable only by a silent arc beyond its beam's last surface (silence that a
+                  // mapper trusting it only up to the last return, the default, does not use)
   kShared,     // unidentifiable: in line of sight of some frame, every such frame's arc holds a surface
   kHidden,     // unidentifiable: in some field of view, in no frame's line of sight
   kUnseen,     // in no frame's field of view
 };
-inline bool identifiable(ArcVerdict v) { return v == ArcVerdict::kFreeSpace || v == ArcVerdict::kSilentArc; }
-const char* toString(ArcVerdict v);  // "free_space" | "silent_arc" | "shared" | "hidden" | "unseen"
+inline bool identifiable(ArcVerdict v) {
+  return v == ArcVerdict::kFreeSpace || v == ArcVerdict::kSilentArc || v == ArcVerdict::kSilentBeyond;
+}
+// "free_space" | "silent_arc" | "silent_beyond_last" | "shared" | "hidden" | "unseen"
+const char* toString(ArcVerdict v);
 
 class ArcIdentifiability {
  public:

@@ -175,6 +175,7 @@ void countVerdict(IdentifiabilityCounts& c, ArcVerdict v) {
   switch (v) {
     case ArcVerdict::kFreeSpace: ++c.free_space; break;
     case ArcVerdict::kSilentArc: ++c.silent_arc; break;
+    case ArcVerdict::kSilentBeyond: ++c.silent_beyond; break;
     case ArcVerdict::kShared: ++c.shared; break;
     case ArcVerdict::kHidden: ++c.hidden; break;
     case ArcVerdict::kUnseen: ++c.unseen; break;

@@ -185,11 +185,12 @@ struct OpenWaterMetrics {
 // rate a map could reach at the same recall if every identifiable phantom were removed.
 struct IdentifiabilityCounts {
   size_t free_space = 0;  // identifiable: in front of some frame's first return of its beam
-  size_t silent_arc = 0;  // identifiable only by a silent arc behind the first return
+  size_t silent_arc = 0;  // identifiable only by a silent arc behind the first return, before the last surface
+  size_t silent_beyond = 0;  // identifiable only by a silent arc beyond its beam's last surface
   size_t shared = 0;      // unidentifiable: every frame that sees it has a surface on its arc
   size_t hidden = 0;      // unidentifiable: in some field of view, in no line of sight
   size_t unseen = 0;      // in no frame's field of view
-  size_t identifiable() const { return free_space + silent_arc; }
+  size_t identifiable() const { return free_space + silent_arc + silent_beyond; }
   size_t unidentifiable() const { return shared + hidden + unseen; }
   // unidentifiable / (occupied − buried − identifiable): the phantom rate with every identifiable
   // phantom removed and everything else kept (NaN if the denominator is 0).

@@ -118,7 +118,7 @@ nlohmann::json toJson(const EvaluationResult& r) {
   if (r.identifiability) {
     const auto& id = *r.identifiability;
     auto counts = [](const IdentifiabilityCounts& n) {
-      return nlohmann::json{{"free_space", n.free_space},         {"silent_arc", n.silent_arc},
+      return nlohmann::json{{"free_space", n.free_space},         {"silent_arc", n.silent_arc}, {"silent_beyond_last", n.silent_beyond},
                             {"shared", n.shared},                 {"hidden", n.hidden},
                             {"unseen", n.unseen},                 {"identifiable", n.identifiable()},
                             {"unidentifiable", n.unidentifiable()}, {"best_phantom_rate", num(n.best_phantom_rate)}};
@@ -184,7 +184,8 @@ std::string formatReport(const EvaluationResult& r) {
   if (r.identifiability) {
     const auto& a = r.identifiability->at_threshold;
     o << "  identifiability      of " << c.phantom << " phantoms: " << a.identifiable() << " identifiable (" << a.free_space
-      << " by first-return free space, " << a.silent_arc << " by a silent arc only), " << a.unidentifiable()
+      << " by first-return free space, " << a.silent_arc << " by a silent arc before the last surface, " << a.silent_beyond
+      << " only beyond it), " << a.unidentifiable()
       << " not (" << a.shared << " share every arc with a surface, " << a.hidden << " hidden, " << a.unseen
       << " unseen); best phantom rate at this recall " << pct(a.best_phantom_rate) << "\n";
   }
