@@ -132,6 +132,18 @@ TEST_P(PlyExport, HoldsTheOccupiedVoxels) {
   if (GetParam() > 3000) {
     EXPECT_GT(vertices, 2u * 3276u);
   }
+  // Told the count (as `sonarmap map` is, by the summary): the same bytes; told a wrong one: an
+  // error, and no file.
+  const auto bytesOf = [](const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    std::string bytes(static_cast<size_t>(fs::file_size(path)), '\0');
+    f.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    return bytes;
+  };
+  io::exportPly(m, dir + "/counted.ply", m.countOccupied());
+  EXPECT_EQ(bytesOf(dir + "/counted.ply"), bytesOf(dir + "/o.ply"));
+  EXPECT_THROW(io::exportPly(m, dir + "/wrong.ply", m.countOccupied() + 1), std::logic_error);
+  EXPECT_FALSE(fs::exists(dir + "/wrong.ply"));
   fs::remove_all(dir);
 }
 INSTANTIATE_TEST_SUITE_P(MapExport, PlyExport, ::testing::Values(3000, 20000));

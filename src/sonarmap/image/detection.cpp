@@ -275,27 +275,33 @@ PolarImage detectReturns(const PolarImage& image, const DetectionConfig& config)
   }
   const NoiseProfile profile = estimateNoiseProfile(image, config);
   const int rows = out.rows(), cols = out.cols();
-  std::vector<unsigned char> candidate(out.data().size(), 0);
+  // The candidates (above their row's threshold), framed by one pixel of non-candidates on every
+  // side, so that the neighbour test reads its 8 neighbours without bounds checks (outside the image
+  // is not a candidate, as before).
+  const size_t framed_cols = static_cast<size_t>(cols) + 2;
+  std::vector<unsigned char> candidate((static_cast<size_t>(rows) + 2) * framed_cols, 0);
   for (int r = 0; r < rows; ++r) {
     const double t = profile.row_threshold[static_cast<size_t>(r)];
     const float* row = image.rowData(r);
-    for (int c = 0; c < cols; ++c) candidate[static_cast<size_t>(r) * static_cast<size_t>(cols) + static_cast<size_t>(c)] = row[c] > t && row[c] > 0.0f;
+    unsigned char* is = candidate.data() + (static_cast<size_t>(r) + 1) * framed_cols + 1;
+    for (int c = 0; c < cols; ++c) is[c] = row[c] > t && row[c] > 0.0f;
   }
-  auto is = [&](int r, int c) {
-    return r >= 0 && r < rows && c >= 0 && c < cols && candidate[static_cast<size_t>(r) * static_cast<size_t>(cols) + static_cast<size_t>(c)];
-  };
-  std::vector<unsigned char> keep(candidate.size(), 0);
-  for (int r = 0; r < rows; ++r)
+  std::vector<unsigned char> keep(static_cast<size_t>(rows) * static_cast<size_t>(cols), 0);
+  for (int r = 0; r < rows; ++r) {
+    const unsigned char* mid = candidate.data() + (static_cast<size_t>(r) + 1) * framed_cols + 1;
+    const unsigned char* up = mid - framed_cols;
+    const unsigned char* down = mid + framed_cols;
+    unsigned char* k = keep.data() + static_cast<size_t>(r) * static_cast<size_t>(cols);
     for (int c = 0; c < cols; ++c) {
-      bool k = is(r, c);
-      if (k && config.min_neighbours > 0) {
-        int n = 0;
-        for (int dr = -1; dr <= 1; ++dr)
-          for (int dc = -1; dc <= 1; ++dc) n += (dr != 0 || dc != 0) && is(r + dr, c + dc);
-        k = n >= config.min_neighbours;
+      if (!mid[c]) continue;
+      if (config.min_neighbours > 0) {
+        const int n = up[c - 1] + up[c] + up[c + 1] + mid[c - 1] + mid[c + 1] + down[c - 1] + down[c] + down[c + 1];
+        k[c] = n >= config.min_neighbours;
+      } else {
+        k[c] = 1;
       }
-      keep[static_cast<size_t>(r) * static_cast<size_t>(cols) + static_cast<size_t>(c)] = k;
     }
+  }
   if (config.min_echo_pixels > 1) dropSmallGroups(keep, rows, cols, config.min_echo_pixels);
   if (config.echo_onset_fraction > 0.0) trimEchoOnsets(image, profile.row_location, config, keep);
   for (size_t i = 0; i < keep.size(); ++i)

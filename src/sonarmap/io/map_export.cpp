@@ -19,19 +19,25 @@
 namespace sonarmap::io {
 namespace {
 
+using BlockRef = std::pair<map::Index3, const map::Block<map::OccupancyVoxel>*>;
+
+// The blocks in the deterministic export order (by index: x, then y, then z).
+std::vector<BlockRef> sortedBlocks(const map::OccupancyMap& map) {
+  std::vector<BlockRef> blocks;
+  blocks.reserve(map.layer().blockCount());
+  for (const auto& [index, block] : map.layer().blocks()) blocks.emplace_back(index, block.get());
+  std::sort(blocks.begin(), blocks.end(), [](const BlockRef& a, const BlockRef& b) {
+    return std::lexicographical_compare(a.first.data(), a.first.data() + 3, b.first.data(), b.first.data() + 3);
+  });
+  return blocks;
+}
+
 // Calls fn(global index, voxel) in the deterministic export order.
 template <class Fn>
 void forEachVoxelSorted(const map::OccupancyMap& map, Fn&& fn) {
   const auto& layer = map.layer();
-  using BlockRef = std::pair<map::Index3, const map::Block<map::OccupancyVoxel>*>;
-  std::vector<BlockRef> blocks;
-  blocks.reserve(layer.blockCount());
-  for (const auto& [index, block] : layer.blocks()) blocks.emplace_back(index, block.get());
-  std::sort(blocks.begin(), blocks.end(), [](const BlockRef& a, const BlockRef& b) {
-    return std::lexicographical_compare(a.first.data(), a.first.data() + 3, b.first.data(), b.first.data() + 3);
-  });
   const int n = layer.blockSize();
-  for (const auto& [bi, block] : blocks) {
+  for (const auto& [bi, block] : sortedBlocks(map)) {
     const map::Index3 origin = layer.blockOrigin(bi);
     for (int z = 0; z < n; ++z)
       for (int y = 0; y < n; ++y)
@@ -107,36 +113,52 @@ void exportCsv(const map::OccupancyMap& map, const std::string& path) {
 
 void exportPly(const map::OccupancyMap& map, const std::string& path) {
   size_t count = 0;
-  map.layer().forEachVoxel([&](const map::Index3&, const map::OccupancyVoxel& v) {
-    count += map.classify(v) == map::Occupancy::kOccupied;
-  });
+  for (const auto& [index, block] : map.layer().blocks())
+    for (const auto& v : block->voxels()) count += map.classify(v) == map::Occupancy::kOccupied;
+  exportPly(map, path, count);
+}
+
+void exportPly(const map::OccupancyMap& map, const std::string& path, std::size_t occupied_voxels) {
   writeFileAtomically(path, [&](std::ostream& out) {
     out << "ply\nformat binary_little_endian 1.0\n"
         << "comment sonarmap occupied voxels (log-odds >= " << map.occupiedLogOdds() << "), voxel size "
         << map.config().voxel_size << " m, points at voxel centres\n"
-        << "element vertex " << count << "\n"
+        << "element vertex " << occupied_voxels << "\n"
         << "property float x\nproperty float y\nproperty float z\n"
         << "property float probability\nproperty float log_odds\nend_header\n";
     // The vertices go through a buffer of whole vertices: one stream write per 64 KiB, not per float.
     constexpr size_t kVertexBytes = 5 * 4, kBufferVertices = 3276;
     std::vector<char> buffer(kVertexBytes * kBufferVertices);
-    size_t used = 0;
-    forEachVoxelSorted(map, [&](const map::Index3& i, const map::OccupancyVoxel& v) {
-      if (map.classify(v) != map::Occupancy::kOccupied) return;
-      const Vec3 c = map.layer().voxelCentre(i);
-      char* p = buffer.data() + used;
-      putFloat(p, static_cast<float>(c.x()));
-      putFloat(p + 4, static_cast<float>(c.y()));
-      putFloat(p + 8, static_cast<float>(c.z()));
-      putFloat(p + 12, static_cast<float>(model::logistic(v.log_odds)));
-      putFloat(p + 16, v.log_odds);
-      used += kVertexBytes;
-      if (used == buffer.size()) {
-        out.write(buffer.data(), static_cast<std::streamsize>(used));
-        used = 0;
-      }
-    });
+    size_t used = 0, written = 0;
+    const auto& layer = map.layer();
+    const int n = layer.blockSize();
+    // forEachVoxelSorted's order, walking each block's memory row by row.
+    for (const auto& [bi, block] : sortedBlocks(map)) {
+      const map::Index3 origin = layer.blockOrigin(bi);
+      const map::OccupancyVoxel* v = block->data();
+      for (int z = 0; z < n; ++z)
+        for (int y = 0; y < n; ++y)
+          for (int x = 0; x < n; ++x, ++v) {
+            if (map.classify(*v) != map::Occupancy::kOccupied) continue;
+            const Vec3 c = layer.voxelCentre(map::Index3(origin.x() + x, origin.y() + y, origin.z() + z));
+            char* p = buffer.data() + used;
+            putFloat(p, static_cast<float>(c.x()));
+            putFloat(p + 4, static_cast<float>(c.y()));
+            putFloat(p + 8, static_cast<float>(c.z()));
+            putFloat(p + 12, static_cast<float>(model::logistic(v->log_odds)));
+            putFloat(p + 16, v->log_odds);
+            used += kVertexBytes;
+            ++written;
+            if (used == buffer.size()) {
+              out.write(buffer.data(), static_cast<std::streamsize>(used));
+              used = 0;
+            }
+          }
+    }
     out.write(buffer.data(), static_cast<std::streamsize>(used));
+    if (written != occupied_voxels)
+      throw std::logic_error(path + ": exportPly was told " + std::to_string(occupied_voxels) + " occupied voxels, the map has " +
+                             std::to_string(written));
   });
 }
 

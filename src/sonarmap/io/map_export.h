@@ -18,6 +18,7 @@
 //   .bt   OctoMap binary maximum-likelihood tree: only voxels the map classifies as occupied or free
 //         (observed voxels between −τ_log and τ_log are "unknown" and left out).
 //   .vdb  The map file itself (see map_file.h) plus a "probability" fog-volume grid for viewers.
+#include <cstddef>
 #include <string>
 
 #include "sonarmap/map/occupancy_map.h"
@@ -30,6 +31,9 @@ std::string toString(ExportFormat format);
 
 void exportCsv(const map::OccupancyMap& map, const std::string& path);
 void exportPly(const map::OccupancyMap& map, const std::string& path);
+// The same when the caller knows the map's occupied count (MapSummary::occupied), saving a pass over
+// every voxel. A count that is not the map's is a std::logic_error, and nothing is written.
+void exportPly(const map::OccupancyMap& map, const std::string& path, std::size_t occupied_voxels);
 // Picks .bt or .ot from the file name's extension (throws for anything else).
 void exportOctomap(const map::OccupancyMap& map, const std::string& path);
 void exportOctomapBinary(const map::OccupancyMap& map, const std::string& path);  // .bt

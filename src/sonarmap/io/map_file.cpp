@@ -328,6 +328,63 @@ void forEachStoredLeaf(const map::OccupancyMap& map, const std::string& path, Fn
   }
 }
 
+// The log-odds and observation trees of a map whose blocks are whole OpenVDB leaves (block size a
+// multiple of 8): the trees forEachStoredLeaf's callback would build (the same leaves, values and
+// active masks; test MapFile.LeafFilledGridsEqualGridsSetVoxelByVoxel), in one pass per leaf: the
+// map's rows of 8 voxels read in memory order, each stored voxel written straight into both leaves'
+// buffers, the one active mask built aside and given to both. Returns the number of stored voxels.
+std::int64_t fillWholeLeaves(const map::OccupancyMap& map, const std::string& path, openvdb::FloatTree& log_odds,
+                             openvdb::Int32Tree& observations) {
+  const auto& layer = map.layer();
+  const int n = layer.blockSize();
+  std::int64_t stored = 0;
+  for (const auto& [bi, block] : layer.blocks()) {
+    const map::Index3 origin = layer.blockOrigin(bi);
+    const map::OccupancyVoxel* voxels = block->data();
+    for (int lz = 0; lz < n; lz += 8)
+      for (int ly = 0; ly < n; ly += 8)
+        for (int lx = 0; lx < n; lx += 8) {
+          const map::Index3 first = origin + map::Index3(lx, ly, lz);
+          const bool in_range = inCoordRange(first) && inCoordRange(first + map::Index3(7, 7, 7));
+          float* lo = nullptr;
+          std::int32_t* ob = nullptr;
+          openvdb::FloatTree::LeafNodeType* lo_leaf = nullptr;
+          openvdb::Int32Tree::LeafNodeType* ob_leaf = nullptr;
+          openvdb::util::NodeMask<3> mask;
+          for (int z = 0; z < 8; ++z)
+            for (int y = 0; y < 8; ++y) {
+              const map::OccupancyVoxel* row = voxels + (static_cast<std::size_t>(lz + z) * n + static_cast<std::size_t>(ly + y)) * n + lx;
+              for (int x = 0; x < 8; ++x) {
+                const map::OccupancyVoxel& v = row[x];
+                if (!isStored(v)) continue;
+                if (!lo_leaf) {
+                  if (!in_range) toCoord(first + map::Index3(x, y, z), path);  // throws when out of range
+                  // The origin of a leaf with a voxel in range fits in 32 bits (the range is half of it).
+                  const openvdb::Coord leaf_origin(static_cast<std::int32_t>(first.x()), static_cast<std::int32_t>(first.y()),
+                                                   static_cast<std::int32_t>(first.z()));
+                  lo_leaf = log_odds.touchLeaf(leaf_origin);
+                  ob_leaf = observations.touchLeaf(leaf_origin);
+                  lo = lo_leaf->buffer().data();
+                  ob = ob_leaf->buffer().data();
+                } else if (!in_range) {
+                  toCoord(first + map::Index3(x, y, z), path);
+                }
+                const openvdb::Index offset = static_cast<openvdb::Index>((x << 6) | (y << 3) | z);
+                lo[offset] = v.log_odds;
+                ob[offset] = std::bit_cast<std::int32_t>(v.observations);
+                mask.setOn(offset);
+                ++stored;
+              }
+            }
+          if (lo_leaf) {
+            lo_leaf->setValueMask(mask);
+            ob_leaf->setValueMask(mask);
+          }
+        }
+  }
+  return stored;
+}
+
 openvdb::GridPtrVec mapToGrids(const map::OccupancyMap& map, const std::string& path, bool probability_grid) {
   initializeOpenVdb();
   const auto& c = map.config();
@@ -344,16 +401,20 @@ openvdb::GridPtrVec mapToGrids(const map::OccupancyMap& map, const std::string& 
   auto ba = blocks->getAccessor();
   std::int64_t stored = 0;
   for (const auto& [bi, block] : layer.blocks()) ba.setValueOn(toCoord(bi, path), true);
-  forEachStoredLeaf(map, path, [&](const openvdb::Coord& origin, const LeafVoxels& voxels) {
-    openvdb::FloatTree::LeafNodeType* lo = log_odds->tree().touchLeaf(origin);
-    openvdb::Int32Tree::LeafNodeType* ob = observations->tree().touchLeaf(origin);
-    for (int k = 0; k < voxels.count; ++k) {
-      const map::OccupancyVoxel& v = *voxels.voxel[k];
-      lo->setValueOn(voxels.offset[k], v.log_odds);
-      ob->setValueOn(voxels.offset[k], std::bit_cast<std::int32_t>(v.observations));
-    }
-    stored += voxels.count;
-  });
+  if (layer.blockSize() % 8 == 0) {
+    stored = fillWholeLeaves(map, path, log_odds->tree(), observations->tree());
+  } else {
+    forEachStoredLeaf(map, path, [&](const openvdb::Coord& origin, const LeafVoxels& voxels) {
+      openvdb::FloatTree::LeafNodeType* lo = log_odds->tree().touchLeaf(origin);
+      openvdb::Int32Tree::LeafNodeType* ob = observations->tree().touchLeaf(origin);
+      for (int k = 0; k < voxels.count; ++k) {
+        const map::OccupancyVoxel& v = *voxels.voxel[k];
+        lo->setValueOn(voxels.offset[k], v.log_odds);
+        ob->setValueOn(voxels.offset[k], std::bit_cast<std::int32_t>(v.observations));
+      }
+      stored += voxels.count;
+    });
+  }
   log_odds->insertMeta("sonarmap_format", openvdb::StringMetadata(kMapFormat));
   log_odds->insertMeta("sonarmap_format_version", openvdb::Int32Metadata(kMapFormatVersion));
   log_odds->insertMeta("voxel_size_m", openvdb::DoubleMetadata(c.voxel_size));
@@ -616,7 +677,8 @@ MapSummary summarizeMap(const map::OccupancyMap& map) {
     map::Index3 lo(n, n, n), hi(-1, -1, -1);
     const map::OccupancyVoxel* v = block->data();
     for (int z = 0; z < n; ++z)
-      for (int y = 0; y < n; ++y)
+      for (int y = 0; y < n; ++y) {
+        int first = n, last = -1;  // the row's observed x range
         for (int x = 0; x < n; ++x, ++v) {
           if (v->observations == 0) continue;
           ++s.observed;
@@ -625,9 +687,13 @@ MapSummary summarizeMap(const map::OccupancyMap& map) {
             case map::Occupancy::kFree: ++s.free; break;
             case map::Occupancy::kUnknown: ++s.unknown_observed; break;
           }
-          lo = lo.cwiseMin(map::Index3(x, y, z));
-          hi = hi.cwiseMax(map::Index3(x, y, z));
+          first = std::min(first, x);
+          last = x;
         }
+        if (last < 0) continue;
+        lo = lo.cwiseMin(map::Index3(first, y, z));
+        hi = hi.cwiseMax(map::Index3(last, y, z));
+      }
     if (hi.x() < 0) continue;
     s.observed_box.extend((origin + lo).cast<double>() * vs);
     s.observed_box.extend(((origin + hi).cast<double>().array() + 1.0).matrix() * vs);

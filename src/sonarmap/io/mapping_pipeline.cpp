@@ -110,7 +110,7 @@ MapSummary writeMappingOutputs(const MappingResult& result, const Dataset& datas
   const MapSummary summary = summarizeMap(result.map);
   const nlohmann::json report = mappingReport(result, dataset, config, summary);  // before any file is written
   saveMap(result.map, out_dir + "/map.vdb");
-  exportPly(result.map, out_dir + "/occupied.ply");
+  exportPly(result.map, out_dir + "/occupied.ply", summary.occupied);  // the summary counted them
   writeTrackCsv(result.track, out_dir + "/track.csv");
   const std::string csv = out_dir + "/voxels.csv";
   if (options.voxels_csv) {
