@@ -3,9 +3,15 @@
 // track through unknown space.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <functional>
+#include <queue>
+#include <random>
 #include <string>
+#include <unordered_map>
 #include <utility>
+#include <vector>
 
 #include "plan_wall_scene.h"
 #include "sonarmap/plan/planner.h"
@@ -158,6 +164,111 @@ TEST(Planner, FollowsTheTrackThroughUnknownSpace) {
     const double off = std::min(segmentDistance(p, Vec3(0, 0, 0), Vec3(5, 0, 0)), segmentDistance(p, Vec3(5, 0, 0), Vec3(5, 4, 0)));
     EXPECT_LE(off, 1.0 - 0.5) << "left the track's tube (1 m) minus R at " << p.transpose();
   });
+}
+
+// Cost, in voxels, of a path of grid cells: √(number of axes moved) per step.
+double gridCost(const std::vector<Index3>& cells) {
+  double c = 0;
+  for (size_t i = 1; i < cells.size(); ++i) c += (cells[i] - cells[i - 1]).cast<double>().norm();
+  return c;
+}
+
+// Plain Dijkstra over the 26-connected valid voxels (the planner's rule: an allocated block and an
+// ESDF value >= R + margin): the optimal grid cost from start to goal, or -1 without a path.
+double dijkstraCost(const esdf::EsdfMap& field, const Index3& start, const Index3& goal, double required) {
+  std::unordered_map<Index3, double, map::Index3Hash> dist;
+  using Item = std::pair<double, std::array<map::Index3::Scalar, 3>>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+  dist[start] = 0;
+  open.push({0.0, {start.x(), start.y(), start.z()}});
+  while (!open.empty()) {
+    const auto [d, a] = open.top();
+    open.pop();
+    const Index3 v(a[0], a[1], a[2]);
+    if (d > dist[v]) continue;
+    if (v == goal) return d;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const Index3 n = v + Index3(dx, dy, dz);
+          if (n == v || !plan::isValidPoint(field, field.layer().voxelCentre(n), required)) continue;
+          const double nd = d + Index3(dx, dy, dz).cast<double>().norm();
+          auto it = dist.find(n);
+          if (it != dist.end() && it->second <= nd) continue;
+          dist[n] = nd;
+          open.push({nd, {n.x(), n.y(), n.z()}});
+        }
+  }
+  return -1;
+}
+
+// The grid search alone (no smoothing) is optimal: its path costs what a brute-force Dijkstra over
+// the same valid voxels finds, on the window scene and on random boxes of obstacles; and the path
+// is a chain of valid, 26-connected voxels. (The heuristic is the grid's own distance; a heuristic
+// that overestimates would give longer paths here.)
+TEST(Planner, GridSearchIsAsShortAsDijkstra) {
+  std::mt19937 rng(7);
+  int compared = 0;
+  for (int scene = 0; scene < 10; ++scene) {
+    map::OccupancyMap m = WallScene{}.build();
+    if (scene > 0) {  // random solid boxes scattered through the volume
+      std::uniform_int_distribution<int> x(5, 55), yz(0, 39), size(2, 7);
+      for (int b = 0; b < 15; ++b) {
+        const Index3 lo(x(rng), yz(rng), yz(rng)), ext(size(rng), size(rng), size(rng));
+        for (int i = 0; i < ext.x(); ++i)
+          for (int j = 0; j < ext.y(); ++j)
+            for (int k = 0; k < ext.z(); ++k)
+              if (map::OccupancyVoxel* v = m.layer().findVoxel(Index3(lo + Index3(i, j, k)))) *v = map::OccupancyVoxel{4.0f, 3};
+      }
+    }
+    esdf::EsdfMap field(m, {});
+    field.rebuild();
+    plan::PlannerConfig pc;
+    pc.radius = 0.3;
+    pc.margin = 0.1;
+    pc.smooth = false;
+    // Ends drawn at either side of the wall until both are usable.
+    std::uniform_real_distribution<double> near_x(0.5, 1.5), far_x(4.5, 5.5), across(0.5, 3.5);
+    const auto usableEnd = [&](std::uniform_real_distribution<double>& along) {
+      for (;;)
+        if (const Vec3 p(along(rng), across(rng), across(rng)); plan::checkEndpoint(field, p, pc, "end").empty()) return p;
+    };
+    const Vec3 start = usableEnd(near_x), goal = usableEnd(far_x);
+    const plan::PlanResult r = plan::planPath(field, start, goal, pc);
+    const double reference = dijkstraCost(field, field.layer().pointToVoxel(start), field.layer().pointToVoxel(goal), pc.radius + pc.margin);
+    ASSERT_EQ(r.success(), reference >= 0) << "scene " << scene << ": " << r.message;
+    if (!r.success()) continue;
+    std::vector<Index3> cells;
+    for (const Vec3& p : r.path) cells.push_back(field.layer().pointToVoxel(p));
+    for (size_t i = 1; i < cells.size(); ++i) {
+      ASSERT_LE((cells[i] - cells[i - 1]).cwiseAbs().maxCoeff(), 1) << "scene " << scene << ", not 26-connected at " << i;
+      ASSERT_TRUE(plan::isValidPoint(field, field.layer().voxelCentre(cells[i]), pc.radius + pc.margin)) << "scene " << scene;
+    }
+    EXPECT_NEAR(gridCost(cells), reference, 1e-9) << "scene " << scene;
+    EXPECT_GT(r.expanded, 0u);
+    ++compared;
+  }
+  EXPECT_GE(compared, 6);  // most scenes leave a path through the window
+}
+
+// Without smoothing the caller asked for the grid path: it is searched even where the straight line
+// is valid (which, with smoothing, is the path without search: TheStraightLineWhenItIsValidNeedsNoSearch).
+TEST(Planner, WithoutSmoothingTheGridPathIsSearched) {
+  const map::OccupancyMap m = WallScene{}.build();
+  esdf::EsdfMap field(m, {});
+  field.rebuild();
+  plan::PlannerConfig pc;
+  pc.radius = 0.3;
+  pc.margin = 0.1;
+  const Vec3 a(0.8, 0.8, 0.8), b(2.1, 3.1, 3.0);  // both in front of the wall, the line between them clear
+  ASSERT_TRUE(plan::isValidSegment(field, a, b, pc.radius + pc.margin));
+  pc.smooth = false;
+  const plan::PlanResult grid = plan::planPath(field, a, b, pc);
+  ASSERT_TRUE(grid.success()) << grid.message;
+  EXPECT_GT(grid.expanded, 0u);
+  EXPECT_GT(grid.path.size(), 2u);
+  EXPECT_GE(grid.length, (b - a).norm() - 1e-9);
+  EXPECT_GE(grid.clearance.min, pc.radius + pc.margin);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "sonarmap/plan/planner.h"
 
+#include <array>
 #include <chrono>
 #include <queue>
 #include <sstream>
@@ -67,21 +68,35 @@ struct Node {
   bool closed = false;
 };
 
+// Cost of a grid step by the number of axes it moves along.
+const double kStep[4] = {0.0, 1.0, std::sqrt(2.0), std::sqrt(3.0)};
+
 std::vector<map::Index3> astar(const Validity& valid, const map::Index3& start, const map::Index3& goal, const PlannerConfig& config,
                                std::uint64_t& expanded) {
   struct Open {
     double f, g;
     map::Index3 v;
-    bool operator<(const Open& o) const { return f > o.f; }  // min-heap on f
+    // Min-heap on f; among equal f the deeper node (larger g) first, so that on a plateau of
+    // equally short grid paths the search runs down one of them instead of widening over all.
+    bool operator<(const Open& o) const { return f > o.f || (f == o.f && g < o.g); }
   };
-  auto h = [&](const map::Index3& v) { return (v - goal).cast<double>().norm(); };
+  // The 26-connected grid's own distance in free space (the cost of the cheapest grid path with no
+  // obstacle: √3 per diagonal step while all three axes differ, then √2, then 1). It is admissible
+  // and consistent for these step costs, and exact where nothing is in the way. The Euclidean
+  // distance is admissible too but up to 13 % short of every grid path, so A* expanded every voxel
+  // of the ellipsoid within that slack of the optimum (781 k voxels for the bridge passage at 0.1 m).
+  auto h = [&](const map::Index3& v) {
+    std::array<double, 3> d{std::abs(static_cast<double>(v.x() - goal.x())), std::abs(static_cast<double>(v.y() - goal.y())),
+                            std::abs(static_cast<double>(v.z() - goal.z()))};
+    std::sort(d.begin(), d.end());  // d[0] ≤ d[1] ≤ d[2]
+    return kStep[3] * d[0] + kStep[2] * (d[1] - d[0]) + (d[2] - d[1]);
+  };
   std::unordered_map<map::Index3, Node, map::Index3Hash> nodes;
   nodes.reserve(1 << 16);
   std::priority_queue<Open> open;
   nodes[start].g = 0;
   nodes[start].parent = start;
   open.push({h(start), 0.0, start});
-  static const double kStep[4] = {0.0, 1.0, std::sqrt(2.0), std::sqrt(3.0)};
   while (!open.empty()) {
     const Open top = open.top();
     open.pop();
@@ -189,21 +204,21 @@ PlanResult planPath(const esdf::EsdfMap& esdf, const Vec3& start, const Vec3& go
   r.straight_line_length = (goal - start).norm();
   const Validity valid(esdf, config.radius + config.margin);
   const auto& layer = esdf.layer();
-  // The straight segment first: when it is valid it is the shortest path, and exactly what A* plus the
-  // shortcut pass would return (the pass joins the start to the farthest waypoint it can see: the
-  // goal), without A*'s expansions (781 k voxels and 3.1 s for the bridge passage at 0.1 m,
-  // docs/esdf_planning.md, Speed round 7).
-  std::vector<map::Index3> cells;
-  const bool straight = valid.segment(start, goal);
-  if (!straight) cells = astar(valid, layer.pointToVoxel(start), layer.pointToVoxel(goal), config, r.expanded);
-  if (straight) {
+  // No path is shorter than the straight line: where it is valid, smoothing would end there anyway
+  // (its first pass joins the start to the farthest reachable waypoint, the goal), so the grid
+  // search is skipped. Without smoothing the caller asked for the grid path, so it is searched.
+  if (config.smooth && valid.segment(start, goal)) {
     r.path = {start, goal};
     r.raw_waypoints = 2;
     r.status = PlanStatus::kSuccess;
-    r.message = "path found";
+    r.message = "path found (the straight line is valid)";
     r.length = pathLength(r.path);
     r.clearance = pathClearance(esdf, r.path, 0.5 * esdf.voxelSize());
-  } else if (cells.empty()) {
+    r.planning_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return r;
+  }
+  const std::vector<map::Index3> cells = astar(valid, layer.pointToVoxel(start), layer.pointToVoxel(goal), config, r.expanded);
+  if (cells.empty()) {
     r.status = PlanStatus::kNoPath;
     r.message = r.expanded > config.max_expansions ? "no path found within plan.max_expansions = " + std::to_string(config.max_expansions)
                                                    : "no path: the valid space around the start does not reach the goal";
