@@ -191,7 +191,14 @@ double dijkstraCost(const esdf::EsdfMap& field, const Index3& start, const Index
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx) {
           const Index3 n = v + Index3(dx, dy, dz);
-          if (n == v || !plan::isValidPoint(field, field.layer().voxelCentre(n), required)) continue;
+          const auto valid = [&](const Index3& u) { return plan::isValidPoint(field, field.layer().voxelCentre(u), required); };
+          if (n == v || !valid(n)) continue;
+          // A diagonal step needs the other voxels of the box it spans valid (the planner's rule).
+          bool passable = true;
+          for (int i = 0; i <= std::abs(dx); ++i)
+            for (int j = 0; j <= std::abs(dy); ++j)
+              for (int k = 0; k <= std::abs(dz); ++k) passable = passable && valid(v + Index3(i * dx, j * dy, k * dz));
+          if (!passable) continue;
           const double nd = d + Index3(dx, dy, dz).cast<double>().norm();
           auto it = dist.find(n);
           if (it != dist.end() && it->second <= nd) continue;
@@ -203,8 +210,8 @@ double dijkstraCost(const esdf::EsdfMap& field, const Index3& start, const Index
 }
 
 // The grid search alone (no smoothing) is optimal: its path costs what a brute-force Dijkstra over
-// the same valid voxels finds, on the window scene and on random boxes of obstacles; and the path
-// is a chain of valid, 26-connected voxels. (The heuristic is the grid's own distance; a heuristic
+// the same valid voxels and steps finds, on the window scene and on random boxes of obstacles; the
+// path is a chain of valid, 26-connected voxels, valid at every half-voxel sample. (The heuristic is the grid's own distance; a heuristic
 // that overestimates would give longer paths here.)
 TEST(Planner, GridSearchIsAsShortAsDijkstra) {
   std::mt19937 rng(7);
@@ -245,6 +252,8 @@ TEST(Planner, GridSearchIsAsShortAsDijkstra) {
       ASSERT_TRUE(plan::isValidPoint(field, field.layer().voxelCentre(cells[i]), pc.radius + pc.margin)) << "scene " << scene;
     }
     EXPECT_NEAR(gridCost(cells), reference, 1e-9) << "scene " << scene;
+    // Valid at every half-voxel sample, not only at the voxel centres.
+    EXPECT_GE(r.clearance.min, pc.radius + pc.margin) << "scene " << scene;
     EXPECT_GT(r.expanded, 0u);
     ++compared;
   }

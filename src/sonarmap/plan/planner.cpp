@@ -49,6 +49,20 @@ class Validity {
   Validity(const esdf::EsdfMap& esdf, double required) : esdf_(esdf), required_(required) {}
   bool voxel(const map::Index3& v) const { return validVoxel(esdf_, v, required_); }
   bool segment(const Vec3& a, const Vec3& b) const { return isValidSegment(esdf_, a, b, required_); }
+  // A diagonal step from v passes through the other voxels of the box it spans (its segment between
+  // the two centres lies in their union, and its half-voxel samples on their shared faces and
+  // edges); it is allowed only where they are all valid, so that the path keeps R + margin at every
+  // sample, as isValidSegment checks it, and not only at the voxel centres.
+  bool diagonalStep(const map::Index3& v, int dx, int dy, int dz) const {
+    for (int a = 0; a <= std::abs(dx); ++a)
+      for (int b = 0; b <= std::abs(dy); ++b)
+        for (int c = 0; c <= std::abs(dz); ++c) {
+          const int moved = a + b + c;
+          if (moved == 0 || moved == std::abs(dx) + std::abs(dy) + std::abs(dz)) continue;  // the two ends
+          if (!voxel(v + map::Index3(a * dx, b * dy, c * dz))) return false;
+        }
+    return true;
+  }
 
   // Only inside allocated blocks: outside them nothing is known (and the search stays bounded).
   static bool validVoxel(const esdf::EsdfMap& esdf, const map::Index3& v, double required) {
@@ -125,6 +139,7 @@ std::vector<map::Index3> astar(const Validity& valid, const map::Index3& start, 
             }
             it = nodes.emplace(n, Node{}).first;
           }
+          if (dx * dx + dy * dy + dz * dz > 1 && !valid.diagonalStep(top.v, dx, dy, dz)) continue;
           it->second.g = g;
           it->second.parent = top.v;
           open.push({g + h(n), g, n});

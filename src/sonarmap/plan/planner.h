@@ -8,9 +8,11 @@
 // clearance of a point can be up to one voxel diagonal below its voxel's value (half a diagonal from
 // the point to its voxel centre, half a diagonal from an obstacle voxel's centre to the surface).
 //
-// Algorithm (docs/esdf_planning.md says why this and not OMPL): the straight segment when it is valid
-// at every sample (the shortest path; what the rest would return too); otherwise A* over the valid voxels,
-// 26-connected, Euclidean step costs and heuristic; then clearance-keeping shortcut smoothing:
+// Algorithm (docs/esdf_planning.md says why this and not OMPL): the straight line where it is
+// valid at every sample (no path is shorter; smoothing would end there too); otherwise A* over the valid voxels, 26-connected (a diagonal step only where every voxel
+// of the box it spans is valid, so that the path is valid at every half-voxel sample, not only at
+// voxel centres), Euclidean step costs, the free grid's own distance as heuristic; then
+// clearance-keeping shortcut smoothing:
 // each waypoint is joined to the farthest later one whose straight segment is valid at every
 // sample (every half voxel). The result is no longer than the A* path and keeps R + margin.
 #include <algorithm>
