@@ -538,7 +538,9 @@ TEST(MapFile, ReadsTheCheckedInVersion1File) {
   EXPECT_EQ(digits, hex16(fnv1a64(placeholder)));
   EXPECT_NE(bytes.find("05f19b29130d3c9a"), std::string::npos);  // its data checksum, README.md
   EXPECT_EQ(hex16(fnv1a64(dataChecksumBytes(expected, 1))), "05f19b29130d3c9a");
-  expectBitExact(expected, io::loadMap(path));
+  int version = 0;
+  expectBitExact(expected, io::loadMap(path, &version));
+  EXPECT_EQ(version, 1);
   // The streaming reader visits the same stored voxels.
   std::size_t stored = 0, same = 0;
   io::MapFileStream stream(path);

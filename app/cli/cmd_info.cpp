@@ -10,11 +10,12 @@ namespace sonarmap::cli {
 namespace {
 
 int run(const std::string& path) {
-  const map::OccupancyMap m = io::loadMap(path);
+  int version = 0;
+  const map::OccupancyMap m = io::loadMap(path, &version);
   const io::MapSummary s = io::summarizeMap(m);
   const auto& c = m.config();
   const auto file_bytes = std::filesystem::file_size(path);
-  std::cout << std::setprecision(6) << "map " << path << " (" << io::kMapFormat << "/" << io::kMapFormatVersion << ", checksums ok)\n"
+  std::cout << std::setprecision(6) << "map " << path << " (" << io::kMapFormat << "/" << version << ", checksums ok)\n"
             << "  voxel size          " << c.voxel_size << " m\n"
             << "  block size          " << c.block_size << " voxels (" << c.voxel_size * c.block_size << " m)\n"
             << "  clamp               [" << c.clamp_low << ", " << c.clamp_high << "] = log-odds [" << m.clampLow() << ", "

@@ -161,7 +161,7 @@ and return one value per point, the voxel containing each point (no interpolatio
       .def("save", [](const OccupancyMap& o, const std::string& path, bool probability_grid) { io::saveMap(o, path, {probability_grid}); },
            py::arg("path"), py::arg("probability_grid") = false,
            "Writes the map file (OpenVDB, format sonarmap-map/2) atomically; RuntimeError naming the file on failure.")
-      .def_static("load", &io::loadMap, py::arg("path"),
+      .def_static("load", [](const std::string& path) { return io::loadMap(path); }, py::arg("path"),
                   "Reads a map file; RuntimeError naming the file when it is missing, not a sonarmap map, or fails its checksum.")
       .def("export", [](const OccupancyMap& o, const std::string& path, const std::string& format) {
              io::exportMap(o, io::exportFormatFromString(format), path);
@@ -170,7 +170,7 @@ and return one value per point, the voxel containing each point (no interpolatio
       .def("__repr__", [](const OccupancyMap& o) {
         return "OccupancyMap(voxel_size=" + std::to_string(o.layer().voxelSize()) + ", blocks=" + std::to_string(o.layer().blockCount()) + ")";
       });
-  m.def("load_map", &io::loadMap, py::arg("path"), "OccupancyMap.load(path).");
+  m.def("load_map", [](const std::string& path) { return io::loadMap(path); }, py::arg("path"), "OccupancyMap.load(path).");
 }
 
 }  // namespace sonarmap::python

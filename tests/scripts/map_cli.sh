@@ -48,6 +48,9 @@ if "$SONARMAP" map "$WORK/ds" -o "$WORK/out2" --voxels-csv --no-voxels-csv >/dev
 "$SONARMAP" info "$WORK/out/map.vdb" >"$WORK/info.txt"
 grep -q "occupied" "$WORK/info.txt" || fail "info lacks counts"
 grep -q "bytes per observed voxel" "$WORK/info.txt" || fail "info lacks bytes per voxel"
+grep -q "(sonarmap-map/2, checksums ok)" "$WORK/info.txt" || fail "info: a new map is not version 2"
+# An old file shows its own version, not the build's.
+"$SONARMAP" info "$2/tests/data/maps/v1_fixture.vdb" | grep -q "(sonarmap-map/1, checksums ok)" || fail "info: the version-1 fixture is not shown as version 1"
 
 # export in each format
 "$SONARMAP" export "$WORK/out/map.vdb" --format csv -o "$WORK/e.csv"

@@ -561,7 +561,7 @@ void verifyMapFileChecksum(const std::string& path) {
                              "): the file is corrupt or truncated");
 }
 
-map::OccupancyMap loadMap(const std::string& path) {
+map::OccupancyMap loadMap(const std::string& path, int* format_version) {
   initializeOpenVdb();
   if (!std::filesystem::is_regular_file(path)) throw std::runtime_error(path + ": no such map file");
   if (!kFuzzingBuild) verifyMapFileChecksum(path);  // fuzz builds let mutated files reach the decoder
@@ -649,6 +649,7 @@ map::OccupancyMap loadMap(const std::string& path) {
   if (checksum != stored_checksum && !kFuzzingBuild)
     throw std::runtime_error(path + ": checksum mismatch (stored " + stored_checksum + ", computed " + checksum +
                              "): the file is corrupt");
+  if (format_version) *format_version = version;
   return std::move(*result);
 }
 

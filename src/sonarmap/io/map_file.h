@@ -47,8 +47,9 @@ struct SaveMapOptions {
 void saveMap(const map::OccupancyMap& map, const std::string& path, const SaveMapOptions& options = {});
 
 // Throws std::runtime_error naming the file when it is missing, not an OpenVDB file, not a sonarmap
-// map, of an unsupported version, inconsistent, or fails the checksum.
-map::OccupancyMap loadMap(const std::string& path);
+// map, of an unsupported version, inconsistent, or fails the checksum. `format_version`, when given,
+// receives the file's version (1 or 2; `sonarmap info` prints it).
+map::OccupancyMap loadMap(const std::string& path, int* format_version = nullptr);
 
 // The data checksum saveMap writes (kMapFormatVersion's): XXH3-64 over the format version, the map
 // parameters, the sorted block indices and every voxel's (log-odds bits, observations) in block order.
