@@ -219,21 +219,22 @@ PlanResult planPath(const esdf::EsdfMap& esdf, const Vec3& start, const Vec3& go
   r.straight_line_length = (goal - start).norm();
   const Validity valid(esdf, config.radius + config.margin);
   const auto& layer = esdf.layer();
+  const auto succeed = [&](std::vector<Vec3> path, std::size_t raw_waypoints, const char* message) {
+    r.path = std::move(path);
+    r.raw_waypoints = raw_waypoints;
+    r.status = PlanStatus::kSuccess;
+    r.message = message;
+    r.length = pathLength(r.path);
+    r.clearance = pathClearance(esdf, r.path, 0.5 * esdf.voxelSize());
+  };
   // No path is shorter than the straight line: where it is valid, smoothing would end there anyway
   // (its first pass joins the start to the farthest reachable waypoint, the goal), so the grid
   // search is skipped. Without smoothing the caller asked for the grid path, so it is searched.
   if (config.smooth && valid.segment(start, goal)) {
-    r.path = {start, goal};
-    r.raw_waypoints = 2;
-    r.status = PlanStatus::kSuccess;
-    r.message = "path found (the straight line is valid)";
-    r.length = pathLength(r.path);
-    r.clearance = pathClearance(esdf, r.path, 0.5 * esdf.voxelSize());
-    r.planning_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return r;
-  }
-  const std::vector<map::Index3> cells = astar(valid, layer.pointToVoxel(start), layer.pointToVoxel(goal), config, r.expanded);
-  if (cells.empty()) {
+    succeed({start, goal}, 2, "path found (the straight line is valid)");
+  } else if (const std::vector<map::Index3> cells =
+                 astar(valid, layer.pointToVoxel(start), layer.pointToVoxel(goal), config, r.expanded);
+             cells.empty()) {
     r.status = PlanStatus::kNoPath;
     r.message = r.expanded > config.max_expansions ? "no path found within plan.max_expansions = " + std::to_string(config.max_expansions)
                                                    : "no path: the valid space around the start does not reach the goal";
@@ -243,12 +244,8 @@ PlanResult planPath(const esdf::EsdfMap& esdf, const Vec3& start, const Vec3& go
     path.push_back(start);
     for (size_t i = 1; i + 1 < cells.size(); ++i) path.push_back(layer.voxelCentre(cells[i]));
     path.push_back(goal);
-    r.raw_waypoints = path.size();
-    r.path = config.smooth ? shortcut(valid, std::move(path)) : std::move(path);
-    r.status = PlanStatus::kSuccess;
-    r.message = "path found";
-    r.length = pathLength(r.path);
-    r.clearance = pathClearance(esdf, r.path, 0.5 * esdf.voxelSize());
+    const std::size_t raw = path.size();
+    succeed(config.smooth ? shortcut(valid, std::move(path)) : std::move(path), raw, "path found");
   }
   r.planning_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
