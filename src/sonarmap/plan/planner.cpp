@@ -97,8 +97,8 @@ std::vector<map::Index3> astar(const Validity& valid, const map::Index3& start, 
   // The 26-connected grid's own distance in free space (the cost of the cheapest grid path with no
   // obstacle: √3 per diagonal step while all three axes differ, then √2, then 1). It is admissible
   // and consistent for these step costs, and exact where nothing is in the way. The Euclidean
-  // distance is admissible too but up to 13 % short of every grid path, so A* expanded every voxel
-  // of the ellipsoid within that slack of the optimum (781 k voxels for the bridge passage at 0.1 m).
+  // distance is admissible too, but a free grid path is up to 12.8 % longer than it, so A* expanded
+  // every voxel of the ellipsoid within that slack of the optimum.
   auto h = [&](const map::Index3& v) {
     std::array<double, 3> d{std::abs(static_cast<double>(v.x() - goal.x())), std::abs(static_cast<double>(v.y() - goal.y())),
                             std::abs(static_cast<double>(v.z() - goal.z()))};
