@@ -36,7 +36,23 @@ namespace {
 constexpr std::uint64_t kFnvOffset = 1469598103934665603ULL;
 constexpr std::uint64_t kFnvPrime = 1099511628211ULL;
 
-struct Fnv {
+// The checksums' words as little-endian bytes (portable), for either hash: Hash provides bytes().
+template <class Hash>
+struct LittleEndianWords {
+  void u64(std::uint64_t v) {
+    unsigned char b[8];
+    for (int i = 0; i < 8; ++i) b[i] = static_cast<unsigned char>(v >> (8 * i));
+    static_cast<Hash&>(*this).bytes(b, 8);
+  }
+  void u32(std::uint32_t v) {
+    unsigned char b[4];
+    for (int i = 0; i < 4; ++i) b[i] = static_cast<unsigned char>(v >> (8 * i));
+    static_cast<Hash&>(*this).bytes(b, 4);
+  }
+  void f64(double v) { u64(std::bit_cast<std::uint64_t>(v)); }
+};
+
+struct Fnv : LittleEndianWords<Fnv> {
   std::uint64_t h = kFnvOffset;
   void bytes(const void* data, size_t n) {
     const auto* p = static_cast<const unsigned char*>(data);
@@ -45,41 +61,19 @@ struct Fnv {
       h *= kFnvPrime;
     }
   }
-  void u64(std::uint64_t v) {
-    unsigned char b[8];
-    for (int i = 0; i < 8; ++i) b[i] = static_cast<unsigned char>(v >> (8 * i));  // little-endian, portable
-    bytes(b, 8);
-  }
-  void u32(std::uint32_t v) {
-    unsigned char b[4];
-    for (int i = 0; i < 4; ++i) b[i] = static_cast<unsigned char>(v >> (8 * i));
-    bytes(b, 4);
-  }
-  void f64(double v) { u64(std::bit_cast<std::uint64_t>(v)); }
   std::uint64_t digest() const { return h; }
 };
 
 // XXH3-64 (seed 0) over the same byte sequence as Fnv: the checksum of format version 2. FNV-1a is a
 // serial chain of one multiply per byte (~4 cycles per byte: 0.17 s for the lakebed's 135 MB of
 // voxels); XXH3 reads 32 bytes at a time in parallel lanes, about 50× faster.
-class Xxh3 {
+class Xxh3 : public LittleEndianWords<Xxh3> {
  public:
   Xxh3() : state_(XXH3_createState()) {
     if (!state_) throw std::bad_alloc();
     XXH3_64bits_reset(state_.get());
   }
   void bytes(const void* data, size_t n) { XXH3_64bits_update(state_.get(), data, n); }
-  void u64(std::uint64_t v) {
-    unsigned char b[8];
-    for (int i = 0; i < 8; ++i) b[i] = static_cast<unsigned char>(v >> (8 * i));
-    bytes(b, 8);
-  }
-  void u32(std::uint32_t v) {
-    unsigned char b[4];
-    for (int i = 0; i < 4; ++i) b[i] = static_cast<unsigned char>(v >> (8 * i));
-    bytes(b, 4);
-  }
-  void f64(double v) { u64(std::bit_cast<std::uint64_t>(v)); }
   std::uint64_t digest() const { return XXH3_64bits_digest(state_.get()); }
 
  private:
