@@ -150,6 +150,23 @@ TEST(Config, ErrorsNameFileLineAndField) {
   EXPECT_NE(e.find("line 2"), std::string::npos) << e;
 }
 
+// YAML is Unicode and the printer writes strings as JSON, so bytes that are not UTF-8 are refused on
+// reading, naming the file and line (config_fuzz found the printer throwing on an accepted config).
+TEST(Config, TextThatIsNotUtf8IsAnErrorNamingTheLine) {
+  std::string e = errorOf("model:\n  learned_model_file: \"m\xff.json\"\n");
+  EXPECT_NE(e.find("bad.yaml: line 2"), std::string::npos) << e;
+  EXPECT_NE(e.find("0xff"), std::string::npos) << e;
+  e = errorOf("sensors:\n  \xc0\xaf: {}\n");  // an overlong '/'
+  EXPECT_NE(e.find("line 2"), std::string::npos) << e;
+  e = errorOf("model: {learned_model_file: \"a\\ud800b\"}\n");  // a lone surrogate, as an escape (yaml-cpp's check)
+  EXPECT_NE(e.find("bad.yaml: line 1"), std::string::npos) << e;
+  // Well-formed UTF-8, up to four bytes, is a path like any other and prints back unchanged.
+  const io::MappingConfig c = io::parseMappingConfig("model: {learned_model_file: \"m\u00e9\u4e2d\U0001F41F.json\"}\n", "<utf8>");
+  EXPECT_EQ(c.chain.learned_model_file, "m\xc3\xa9\xe4\xb8\xad\xf0\x9f\x90\x9f.json");
+  const std::string yaml = io::mappingConfigToYaml(c, false);
+  EXPECT_EQ(io::parseMappingConfig(yaml, "<printed>").chain.learned_model_file, c.chain.learned_model_file);
+}
+
 // parseMappingConfig takes text (config.h exposes no parser types): empty text is the defaults, the
 // same text as a file gives the same config, and a syntax error names the context and its line.
 TEST(Config, TextParsesLikeTheFile) {

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 namespace sonarmap::io {
 
@@ -11,6 +13,59 @@ std::string withLine(const YAML::Node& node, const std::string& context) {
 }
 
 namespace {
+
+// Offset of the first byte that is not well-formed UTF-8 (RFC 3629: no overlong forms, no surrogates,
+// nothing above U+10FFFF), or npos. YAML text is Unicode, and the config printer writes strings as
+// JSON, which refuses anything else, so such bytes are rejected when read, not when printed. (Escapes
+// cannot bring them back: yaml-cpp refuses "\ud800" itself and encodes "\xff" as U+00FF.)
+size_t firstInvalidUtf8(const std::string& s) {
+  const auto byte = [&](size_t i) { return static_cast<unsigned char>(s[i]); };
+  for (size_t i = 0; i < s.size();) {
+    const unsigned char c = byte(i);
+    size_t n;
+    unsigned char lo = 0x80, hi = 0xBF;  // range of the second byte
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if (c >= 0xC2 && c <= 0xDF) {
+      n = 1;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      n = 2;
+      if (c == 0xE0) lo = 0xA0;  // overlong
+      if (c == 0xED) hi = 0x9F;  // surrogates
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      n = 3;
+      if (c == 0xF0) lo = 0x90;  // overlong
+      if (c == 0xF4) hi = 0x8F;  // above U+10FFFF
+    } else {
+      return i;
+    }
+    if (i + n >= s.size()) return i;  // truncated sequence
+    for (size_t k = 1; k <= n; ++k) {
+      const unsigned char b = byte(i + k);
+      if (k == 1 ? (b < lo || b > hi) : (b < 0x80 || b > 0xBF)) return i;
+    }
+    i += n + 1;
+  }
+  return std::string::npos;
+}
+
+// The 1-based line of byte `offset`.
+int lineOf(const std::string& text, size_t offset) {
+  int line = 1;
+  for (size_t i = 0; i < offset && i < text.size(); ++i) line += text[i] == '\n';
+  return line;
+}
+
+char hexDigit(unsigned v) { return "0123456789abcdef"[v & 15]; }
+
+void requireUtf8Text(const std::string& text, const std::string& context) {
+  const size_t bad = firstInvalidUtf8(text);
+  if (bad == std::string::npos) return;
+  const unsigned b = static_cast<unsigned char>(text[bad]);
+  throw YamlError(context + ": line " + std::to_string(lineOf(text, bad)) + ": byte 0x" + hexDigit(b >> 4) + hexDigit(b) +
+                  " is not valid UTF-8 (YAML text must be UTF-8)");
+}
 
 std::string where(const YAML::Node& node, const std::string& context, const std::string& key) {
   return withLine(node, context + (key.empty() ? "" : "." + key));
@@ -38,16 +93,15 @@ double finiteCheck(double v, const YAML::Node& parent, const std::string& key, c
 
 YAML::Node loadYamlFile(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw YamlError(path + ": no such file");
-  try {
-    return YAML::LoadFile(path);
-  } catch (const YAML::ParserException& e) {
-    throw YamlError(path + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  } catch (const YAML::Exception& e) {
-    throw YamlError(path + ": " + e.what());
-  }
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (!in && !in.eof()) throw YamlError(path + ": cannot read");
+  return loadYamlText(text.str(), path);
 }
 
 YAML::Node loadYamlText(const std::string& text, const std::string& context) {
+  requireUtf8Text(text, context);
   try {
     return YAML::Load(text);
   } catch (const YAML::ParserException& e) {

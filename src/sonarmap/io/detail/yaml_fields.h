@@ -18,9 +18,9 @@ namespace sonarmap::io {
 // for a node built in memory.
 std::string withLine(const YAML::Node& node, const std::string& context);
 
-// Loads a YAML file; parse errors carry the file name and line.
+// Loads a YAML file; parse errors, and bytes that are not UTF-8, carry the file name and line.
 YAML::Node loadYamlFile(const std::string& path);
-// Parses YAML text; parse errors carry `context` and the line.
+// Parses YAML text; parse errors, and bytes that are not UTF-8, carry `context` and the line.
 YAML::Node loadYamlText(const std::string& text, const std::string& context);
 
 // Throws if `node` is not a mapping or has a key outside `allowed`.

@@ -1,0 +1,2 @@
+model:
+  learned_model_file: "mÿ.json"
