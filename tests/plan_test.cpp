@@ -20,17 +20,16 @@ namespace sonarmap {
 namespace {
 
 using map::Index3;
-using test::trueClearance;
+using test::trueMinClearance;
+using test::WallField;
+using test::windowVehicle;
 using test::WallScene;
 
 TEST(Planner, GoesThroughTheWindowAndKeepsTheRadius) {
   const WallScene scene;
-  const map::OccupancyMap m = scene.build();
-  esdf::EsdfMap field(m, {});
-  field.rebuild();
-  plan::PlannerConfig pc;
-  pc.radius = 0.4;
-  pc.margin = 0.2;
+  const WallField wall(scene);
+  const esdf::EsdfMap& field = wall.field;
+  const plan::PlannerConfig pc = windowVehicle();
   const Vec3 start(1.0, 1.0, 1.0), goal(5.0, 1.2, 1.1);
   const plan::PlanResult r = plan::planPath(field, start, goal, pc);
   ASSERT_TRUE(r.success()) << r.message;
@@ -40,8 +39,7 @@ TEST(Planner, GoesThroughTheWindowAndKeepsTheRadius) {
   EXPECT_NEAR(r.straight_line_length, (goal - start).norm(), 1e-12);
   EXPECT_GT(r.length, r.straight_line_length);  // the straight line hits the wall
   // True clearance ≥ R at every half voxel (the margin covers the voxelisation).
-  double true_min = 1e9;
-  plan::samplePolyline(r.path, 0.5 * WallScene::kVoxel, [&](const Vec3& p) { true_min = std::min(true_min, trueClearance(scene, p)); });
+  const double true_min = trueMinClearance(scene, r.path);
   EXPECT_GE(true_min, pc.radius) << "true clearance";
   EXPECT_GE(r.clearance.min, pc.radius + pc.margin);
   EXPECT_GE(r.clearance.mean, r.clearance.min);
@@ -58,12 +56,9 @@ TEST(Planner, GoesThroughTheWindowAndKeepsTheRadius) {
 // R from the true wall and box faces at every half voxel. Through the window and beside the wall.
 TEST(Planner, TheStraightLineWhenItIsValidNeedsNoSearch) {
   const WallScene scene;
-  const map::OccupancyMap m = scene.build();
-  esdf::EsdfMap field(m, {});
-  field.rebuild();
-  plan::PlannerConfig pc;
-  pc.radius = 0.4;
-  pc.margin = 0.2;
+  const WallField wall(scene);
+  const esdf::EsdfMap& field = wall.field;
+  const plan::PlannerConfig pc = windowVehicle();
   for (const auto& [start, goal] : {std::pair{Vec3(1.0, 1.0, 1.0), Vec3(1.5, 3.0, 3.0)}, std::pair{Vec3(1.0, 2.8, 2.2), Vec3(5.0, 2.8, 2.2)}}) {
     SCOPED_TRACE("start " + std::to_string(start.x()) + " goal " + std::to_string(goal.x()));
     ASSERT_TRUE(plan::isValidSegment(field, start, goal, pc.radius + pc.margin));
@@ -75,17 +70,14 @@ TEST(Planner, TheStraightLineWhenItIsValidNeedsNoSearch) {
     EXPECT_NEAR(r.length, (goal - start).norm(), 1e-12);
     EXPECT_EQ(r.expanded, 0u);
     EXPECT_GE(r.clearance.min, pc.radius + pc.margin);
-    double true_min = 1e9;
-    plan::samplePolyline(r.path, 0.5 * WallScene::kVoxel, [&](const Vec3& p) { true_min = std::min(true_min, trueClearance(scene, p)); });
+    const double true_min = trueMinClearance(scene, r.path);
     EXPECT_GE(true_min, pc.radius);
   }
   // The window's straight line blocked (closed wall): A* runs and finds nothing.
   WallScene closed;
   closed.window = false;
-  const map::OccupancyMap mc = closed.build();
-  esdf::EsdfMap closed_field(mc, {});
-  closed_field.rebuild();
-  const plan::PlanResult r = plan::planPath(closed_field, Vec3(1.0, 2.8, 2.2), Vec3(5.0, 2.8, 2.2), pc);
+  const WallField closed_wall(closed);
+  const plan::PlanResult r = plan::planPath(closed_wall.field, Vec3(1.0, 2.8, 2.2), Vec3(5.0, 2.8, 2.2), pc);
   EXPECT_FALSE(r.success());
   EXPECT_GT(r.expanded, 0u);
 }
@@ -93,9 +85,8 @@ TEST(Planner, TheStraightLineWhenItIsValidNeedsNoSearch) {
 TEST(Planner, ClosedWallMeansNoPathNotACrash) {
   WallScene scene;
   scene.window = false;
-  const map::OccupancyMap m = scene.build();
-  esdf::EsdfMap field(m, {});
-  field.rebuild();
+  const WallField wall(scene);
+  const esdf::EsdfMap& field = wall.field;
   const plan::PlanResult r = plan::planPath(field, Vec3(1, 2, 2), Vec3(5, 2, 2), {});
   EXPECT_FALSE(r.success());
   EXPECT_EQ(r.status, plan::PlanStatus::kNoPath);
@@ -105,9 +96,8 @@ TEST(Planner, ClosedWallMeansNoPathNotACrash) {
 
 TEST(Planner, RejectsBadEndpointsAndRadius) {
   const WallScene scene;
-  const map::OccupancyMap m = scene.build();
-  esdf::EsdfMap field(m, {});
-  field.rebuild();
+  const WallField wall(scene);
+  const esdf::EsdfMap& field = wall.field;
   auto message = [&](const Vec3& s, const Vec3& g, plan::PlannerConfig pc = {}) {
     try {
       plan::planPath(field, s, g, pc);
@@ -263,9 +253,8 @@ TEST(Planner, GridSearchIsAsShortAsDijkstra) {
 // Without smoothing the caller asked for the grid path: it is searched even where the straight line
 // is valid (which, with smoothing, is the path without search: TheStraightLineWhenItIsValidNeedsNoSearch).
 TEST(Planner, WithoutSmoothingTheGridPathIsSearched) {
-  const map::OccupancyMap m = WallScene{}.build();
-  esdf::EsdfMap field(m, {});
-  field.rebuild();
+  const WallField wall(WallScene{});
+  const esdf::EsdfMap& field = wall.field;
   plan::PlannerConfig pc;
   pc.radius = 0.3;
   pc.margin = 0.1;

@@ -3,7 +3,11 @@
 #include <algorithm>
 #include <cmath>
 
+#include <vector>
+
+#include "sonarmap/esdf/esdf_map.h"
 #include "sonarmap/map/occupancy_map.h"
+#include "sonarmap/plan/planner.h"
 
 namespace sonarmap::test {
 
@@ -48,6 +52,31 @@ struct WallScene {
 inline double trueClearance(const WallScene& s, const Vec3& p) {
   const double box = std::min({p.x(), 6.0 - p.x(), p.y(), 4.0 - p.y(), p.z(), 4.0 - p.z()});
   return std::min(box, s.wallDistance(p));
+}
+
+// A scene's map and its batch ESDF. The field refers to the map, so the two live (and stay) together.
+struct WallField {
+  explicit WallField(const WallScene& scene) : map(scene.build()), field(map, {}) { field.rebuild(); }
+  WallField(const WallField&) = delete;
+  WallField& operator=(const WallField&) = delete;
+  map::OccupancyMap map;
+  esdf::EsdfMap field;
+};
+
+// The vehicle of the tests through the window: R + margin = 0.6 m leaves 0.2 m either side in the
+// window's 1.6 m.
+inline plan::PlannerConfig windowVehicle() {
+  plan::PlannerConfig pc;
+  pc.radius = 0.4;
+  pc.margin = 0.2;
+  return pc;
+}
+
+// The smallest true clearance along a path, sampled every half voxel.
+inline double trueMinClearance(const WallScene& s, const std::vector<Vec3>& path) {
+  double true_min = 1e9;
+  plan::samplePolyline(path, 0.5 * WallScene::kVoxel, [&](const Vec3& p) { true_min = std::min(true_min, trueClearance(s, p)); });
+  return true_min;
 }
 
 }  // namespace sonarmap::test

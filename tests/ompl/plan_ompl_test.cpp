@@ -9,19 +9,18 @@
 namespace sonarmap {
 namespace {
 
-using test::trueClearance;
+using test::trueMinClearance;
+using test::WallField;
+using test::windowVehicle;
 using test::WallScene;
 
 class OmplPlanner : public ::testing::TestWithParam<plan::OmplAlgorithm> {};
 
 TEST_P(OmplPlanner, GoesThroughTheWindowAndKeepsTheRadius) {
   const WallScene scene;
-  const map::OccupancyMap m = scene.build();
-  esdf::EsdfMap field(m, {});
-  field.rebuild();
-  plan::PlannerConfig pc;
-  pc.radius = 0.4;
-  pc.margin = 0.2;
+  const WallField wall(scene);
+  const esdf::EsdfMap& field = wall.field;
+  const plan::PlannerConfig pc = windowVehicle();
   plan::OmplPlannerConfig oc;
   oc.algorithm = GetParam();
   oc.time_limit_s = 2.0;
@@ -34,8 +33,7 @@ TEST_P(OmplPlanner, GoesThroughTheWindowAndKeepsTheRadius) {
   EXPECT_GT(r.length, r.straight_line_length);  // the straight line hits the wall
   for (size_t i = 1; i < r.path.size(); ++i)
     EXPECT_TRUE(plan::isValidSegment(field, r.path[i - 1], r.path[i], pc.radius + pc.margin)) << "segment " << i;
-  double true_min = 1e9;
-  plan::samplePolyline(r.path, 0.5 * WallScene::kVoxel, [&](const Vec3& p) { true_min = std::min(true_min, trueClearance(scene, p)); });
+  const double true_min = trueMinClearance(scene, r.path);
   EXPECT_GE(true_min, pc.radius) << "true clearance";
   EXPECT_GE(r.clearance.min, pc.radius + pc.margin);
 }
@@ -48,9 +46,8 @@ INSTANTIATE_TEST_SUITE_P(Algorithms, OmplPlanner,
 TEST(OmplPlannerProblem, ClosedWallIsNoPathAndBadEndpointsAreErrors) {
   WallScene scene;
   scene.window = false;
-  const map::OccupancyMap m = scene.build();
-  esdf::EsdfMap field(m, {});
-  field.rebuild();
+  const WallField wall(scene);
+  const esdf::EsdfMap& field = wall.field;
   plan::OmplPlannerConfig oc;
   oc.algorithm = plan::OmplAlgorithm::kRrtConnect;
   oc.time_limit_s = 0.3;
