@@ -11,6 +11,7 @@ py::dict esdfStats(const esdf::EsdfUpdateStats& s) {
   py::dict d;
   d["blocks_checked"] = s.blocks_checked;
   d["blocks_deferred"] = s.blocks_deferred;
+  d["pending_scanned"] = s.pending_scanned;
   d["changed_voxels"] = s.changed_voxels;
   d["raised_voxels"] = s.raised_voxels;
   d["lowered_voxels"] = s.lowered_voxels;

@@ -51,6 +51,26 @@ def test_incremental_update_from_touched_blocks_equals_rebuild(example_map):
     np.testing.assert_array_equal(a.distance(pts), b.distance(pts))
 
 
+def test_local_radius_defers_far_blocks_and_flush_processes_them(example_map):
+    m, stats = example_map
+    cfg = sonarmap.EsdfConfig()
+    cfg.local_radius = 1.0
+    e = sonarmap.EsdfMap(m, cfg)
+    touched = stats["touched_blocks"]
+    far = e.update(touched, vehicle=[500.0, 500.0, 500.0])  # no block within reach: all wait
+    assert far["blocks_deferred"] == len(touched) == e.pending_blocks
+    assert far["blocks_checked"] == 0 and far["pending_scanned"] == 0  # nothing pending near the vehicle
+    near = e.update(np.zeros((0, 3), dtype=np.int64), vehicle=m.voxels()["centre"][0])
+    assert 0 < near["pending_scanned"] <= len(touched)  # only the pending blocks around the vehicle are looked at
+    assert near["blocks_checked"] > 0 and e.pending_blocks == len(touched) - near["blocks_checked"]
+    flushed = e.flush_pending()
+    assert flushed["blocks_checked"] == len(touched) - near["blocks_checked"] and e.pending_blocks == 0
+    full = sonarmap.EsdfMap(m, sonarmap.EsdfConfig())
+    full.rebuild()
+    pts = m.voxels()["centre"][::97]
+    np.testing.assert_array_equal(e.distance(pts), full.distance(pts))
+
+
 def test_planned_path_keeps_its_clearance(example_map):
     m, _ = example_map
     cfg = sonarmap.EsdfConfig()
