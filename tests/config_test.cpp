@@ -158,6 +158,12 @@ TEST(Config, TextThatIsNotUtf8IsAnErrorNamingTheLine) {
   EXPECT_NE(e.find("0xff"), std::string::npos) << e;
   e = errorOf("sensors:\n  \xc0\xaf: {}\n");  // an overlong '/'
   EXPECT_NE(e.find("line 2"), std::string::npos) << e;
+  try {  // text, not a file (config_fuzz's entry point)
+    io::parseMappingConfig("map: {voxel_size_m: 0.2}\nmodel:\n  learned_model_file: \"m\xff.json\"\n", "node params");
+    ADD_FAILURE() << "no error for text that is not UTF-8";
+  } catch (const std::runtime_error& error) {
+    EXPECT_NE(std::string(error.what()).find("node params: line 3"), std::string::npos) << error.what();
+  }
   e = errorOf("model: {learned_model_file: \"a\\ud800b\"}\n");  // a lone surrogate, as an escape (yaml-cpp's check)
   EXPECT_NE(e.find("bad.yaml: line 1"), std::string::npos) << e;
   // Well-formed UTF-8, up to four bytes, is a path like any other and prints back unchanged.

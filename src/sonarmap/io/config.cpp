@@ -417,15 +417,7 @@ MappingConfig parseMappingConfigNode(const YAML::Node& root, const std::string& 
 }  // namespace
 
 MappingConfig parseMappingConfig(const std::string& yaml_text, const std::string& context) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw YamlError(context + ": line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  } catch (const YAML::Exception& e) {
-    throw YamlError(context + ": " + e.what());
-  }
-  return parseMappingConfigNode(root, context, nullptr);
+  return parseMappingConfigNode(loadYamlText(yaml_text, context), context, nullptr);
 }
 
 MappingConfig loadMappingConfig(const std::string& path) {
