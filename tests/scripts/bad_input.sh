@@ -103,6 +103,8 @@ fresh; sed -i '/range_bins: 20/d' "$DS/dataset.yaml"
 expect yaml_missing 1 "dataset.yaml" "range_bins" "missing" -- map_ds
 fresh; printf 'map:\n  clamp_low: .nan\n' > "$WORK/nan.yaml"
 expect config_nan 1 "nan.yaml" "clamp_low" -- map_ds -c "$WORK/nan.yaml"
+fresh; printf 'model:\n  learned_model_file: "m\377.json"\n' > "$WORK/not_utf8.yaml"
+expect config_not_utf8 1 "not_utf8.yaml: line 2" "0xff" "UTF-8" -- map_ds -c "$WORK/not_utf8.yaml"
 fresh; set_line "$DS/poses.csv" 3 "1,0.1,0,1,0.9,0.1,0,0"; expect quaternion 1 "poses.csv: line 3" "not unit length" -- map_ds
 fresh; set_line "$DS/poses.csv" 3 "0,0.1,0,1,1,0,0,0"; expect pose_time_duplicate 1 "poses.csv: line 3: column 't'" "strictly increasing" -- map_ds
 fresh; set_line "$DS/poses.csv" 4 "0.5,0.2,0,1,1,0,0,0"; expect pose_time_backwards 1 "poses.csv: line 4: column 't'" "strictly increasing" -- map_ds
