@@ -96,7 +96,8 @@ void BM_ElevationAttribution(benchmark::State& state) {
     state.PauseTiming();
     std::copy(prep.tensor.data().begin(), prep.tensor.data().end(), tensor.data().begin());
     state.ResumeTiming();
-    benchmark::DoNotOptimize(integrate::attributeElevationToMap(tensor, prep.ds, runner.map(), pose, attribution));
+    benchmark::DoNotOptimize(integrate::attributeElevationToMap(tensor, prep.ds, runner.map(), pose, attribution,
+                                                                    prep.structure.known && prep.structure.mirrored_levels));
   }
   size_t positive = 0;
   for (const float t : prep.tensor.data()) positive += t > 0.0f;

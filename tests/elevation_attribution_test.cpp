@@ -16,6 +16,7 @@
 #include "sonarmap/integrate/elevation_attribution.h"
 #include "sonarmap/integrate/tensor_integrator.h"
 #include "sonarmap/model/probability_tensor.h"
+#include "sonarmap/model/return_stencils.h"
 
 namespace sonarmap::integrate {
 namespace {
@@ -61,6 +62,33 @@ TEST(ElevationAttribution, OnAnUnobservedMapItIsSourceAsModel) {
   config.exponent = 3.0;
   EXPECT_GT(attributeElevationToMap(b, f.sonar, f.map, f.pose, config), 0u);
   EXPECT_EQ(a.data(), b.data());
+}
+
+// With mirrored levels declared, the search for positive arcs reads levels 0 … (L + 1) / 2 − 1 only:
+// an arc whose one positive cell is the centre level (odd L), or whose positive cells are the two
+// middle levels (even L), is still found and re-weighted like when every level is read.
+TEST(ElevationAttribution, MirroredLevelsFindArcsPositiveOnlyInTheMiddleLevels) {
+  Fixture f;
+  for (const int levels : {11, 12}) {
+    SCOPED_TRACE(testing::Message() << levels << " levels");
+    model::ProbabilityTensor t(levels, f.sonar.range_bins, f.sonar.beams, model::tensorLevelElevations(f.sonar, levels));
+    std::fill(t.data().begin(), t.data().end(), -0.5f);
+    const int mid = (levels - 1) / 2;  // the centre level, or the lower of the two middle ones
+    t.at(mid, f.bin, f.beam) = t.at(levels - 1 - mid, f.bin, f.beam) = 1.0f;  // one arc
+    t.at(mid, 30, 3) = t.at(levels - 1 - mid, 30, 3) = 0.7f;                   // another
+    // Beliefs at the even level count's two middle cells that differ, so its weights are not 1.
+    const Vec3 a = f.pose * fromSpherical({f.sonar.binCentre(f.bin), f.sonar.bearings[static_cast<size_t>(f.beam)],
+                                           t.levelElevations()[static_cast<size_t>(mid)]});
+    f.setBelief(a, 2.0f);
+    ElevationAttributionConfig config;
+    model::ProbabilityTensor whole = t, half = t;
+    EXPECT_EQ(attributeElevationToMap(whole, f.sonar, f.map, f.pose, config), 2u);
+    EXPECT_EQ(attributeElevationToMap(half, f.sonar, f.map, f.pose, config, /*mirrored_levels=*/true), 2u);
+    EXPECT_EQ(half.data(), whole.data());
+    if (levels == 12) {
+      EXPECT_NE(whole.at(mid, f.bin, f.beam), 1.0f);  // re-weighted
+    }
+  }
 }
 
 TEST(ElevationAttribution, DisabledLeavesTheTensorAlone) {
@@ -416,6 +444,18 @@ TEST(ElevationAttribution, EqualsAPlainEvaluationOfTheFormulaOnAMappedScene) {
     model::SensorModelConfig model;
     model.elevation_levels = levels;
     const model::ProbabilityTensor before = model::buildProbabilityTensor(sonar, last, model);
+    // The integrator's tensor (the stencil path): its mirrored levels are copies, which lets the
+    // attribution's search for positive arcs read half the levels.
+    const model::ReturnStencils stencils(sonar, model);
+    model::TensorStructure structure;
+    model::TensorOptions options;
+    options.stencils = &stencils;
+    options.structure = &structure;
+    const model::ProbabilityTensor mirrored = model::buildProbabilityTensor(sonar, last, model, options);
+    ASSERT_TRUE(structure.known && structure.mirrored_levels);
+    for (int l = 0; l < levels; ++l)
+      for (int i = 0; i < sonar.range_bins; ++i)
+        for (int j = 0; j < sonar.beams; ++j) ASSERT_EQ(mirrored.at(l, i, j), mirrored.at(levels - 1 - l, i, j));
     ElevationAttributionConfig defaults, sharp, explain, both, linear;
     sharp.exponent = 2.5;  // std::pow
     sharp.max_weight = 1.5;
@@ -451,6 +491,12 @@ TEST(ElevationAttribution, EqualsAPlainEvaluationOfTheFormulaOnAMappedScene) {
         attributeElevationToMap(one, sonar, map, pose, c);
       }
       EXPECT_EQ(one.data(), fast.data());
+      // Mirrored levels declared: the same arcs and the same tensor as when the whole tensor is read.
+      model::ProbabilityTensor whole = mirrored, half = mirrored;
+      const size_t whole_arcs = attributeElevationToMap(whole, sonar, map, pose, c);
+      EXPECT_EQ(attributeElevationToMap(half, sonar, map, pose, c, /*mirrored_levels=*/true), whole_arcs);
+      EXPECT_GT(whole_arcs, 1000u);
+      EXPECT_EQ(half.data(), whole.data());
     }
   }
 }

@@ -222,6 +222,7 @@ struct Scratch {
   std::vector<float> node_max;
   std::vector<int> arcs;                 // beams of the bin with a positive cell
   std::vector<std::int32_t> handles;     // [arc][level]: the cell's value handle (−1: T ≤ 0)
+  std::vector<float> cells;              // [arc][level]: the cell's evidence T
   std::vector<double> prob, factor, others;
   std::vector<double> vx, vy, vz;  // the arc's voxel coordinates (arcVoxels)
 };
@@ -230,7 +231,7 @@ struct Scratch {
 
 size_t attributeElevationToMap(model::ProbabilityTensor& tensor, const SonarDescription& sonar,
                                const map::OccupancyMap& map, const Pose& world_from_sonar,
-                               const ElevationAttributionConfig& config) {
+                               const ElevationAttributionConfig& config, bool mirrored_levels) {
   if (!config.enabled) return 0;
   config.validate();
   const int levels = tensor.levels(), bins = tensor.rangeBins(), beams = tensor.beams();
@@ -258,6 +259,8 @@ size_t attributeElevationToMap(model::ProbabilityTensor& tensor, const SonarDesc
   const bool explain = config.detection_probability > 0.0;
   float* const data = tensor.data().data();
   const size_t level_stride = static_cast<size_t>(bins) * nb;  // [level][bin][beam]
+  // The levels whose maximum is every level's (the others are their mirror images).
+  const int scanned_levels = mirrored_levels ? (levels + 1) / 2 : levels;
   std::atomic<size_t> arcs{0};
   tbb::enumerable_thread_specific<Scratch> scratch([&] { return Scratch(layer, levels, beams); });
   tbb::parallel_for(tbb::blocked_range<int>(0, bins), [&](const tbb::blocked_range<int>& rows) {
@@ -271,7 +274,7 @@ size_t attributeElevationToMap(model::ProbabilityTensor& tensor, const SonarDesc
       // time (the tensor's order, no branch per cell). Most arcs have none (free space only).
       float* const node_max = s.node_max.data();
       std::copy(bin_row, bin_row + nb, node_max);
-      for (int l = 1; l < levels; ++l) {
+      for (int l = 1; l < scanned_levels; ++l) {
         const float* row = bin_row + static_cast<size_t>(l) * level_stride;
         for (size_t j = 0; j < nb; ++j) node_max[j] = row[j] > node_max[j] ? row[j] : node_max[j];
       }
@@ -282,30 +285,39 @@ size_t attributeElevationToMap(model::ProbabilityTensor& tensor, const SonarDesc
       // Every positive cell's voxel, then their beliefs (phases 1 and 2 of BeliefCache).
       s.belief.beginRow(i);
       s.handles.resize(s.arcs.size() * nl);
+      s.cells.resize(s.arcs.size() * nl);
       for (size_t a = 0; a < s.arcs.size(); ++a) {
         const size_t j = static_cast<size_t>(s.arcs[a]);
         arc_voxels(dir_x.data() + j * nl, dir_y.data() + j * nl, dir_z.data() + j * nl, origin, r, voxel_size, levels,
                    s.vx.data(), s.vy.data(), s.vz.data());
         std::int32_t* handle = s.handles.data() + a * nl;
+        float* arc = s.cells.data() + a * nl;
         for (int l = 0; l < levels; ++l) {
           const size_t ul = static_cast<size_t>(l);
-          handle[ul] = bin_row[ul * level_stride + j] > 0.0f ? s.belief.locate(s.vx[ul], s.vy[ul], s.vz[ul], l) : -1;
+          arc[ul] = bin_row[ul * level_stride + j];
+          handle[ul] = arc[ul] > 0.0f ? s.belief.locate(s.vx[ul], s.vy[ul], s.vz[ul], l) : -1;
         }
       }
       s.belief.resolve();
-      // Each arc: the formula of the header, operation for operation as one arc at a time.
+      // Each arc: the formula of the header, operation for operation as one arc at a time. Its cells
+      // are read from the copy made above (contiguous, not a level apart) and the loops have no branch
+      // per cell: a cell with T ≤ 0 adds an exact +0 to the sums and keeps its value.
       for (size_t a = 0; a < s.arcs.size(); ++a) {
         float* const cell = bin_row + static_cast<size_t>(s.arcs[a]);  // cell[l · level_stride] = T(l, i, j)
+        const float* const arc = s.cells.data() + a * nl;               // arc[l] = T(l, i, j)
         const std::int32_t* handle = s.handles.data() + a * nl;
         double mass = 0.0, weighted = 0.0;
         bool observed = false;
         for (int l = 0; l < levels; ++l) {
-          const float t = cell[static_cast<size_t>(l) * level_stride];
-          if (!(t > 0.0f)) continue;
-          const double pi = s.belief.value(handle[static_cast<size_t>(l)]);
-          prob[static_cast<size_t>(l)] = pi;
-          mass += t;
-          weighted += t * pi;
+          const size_t ul = static_cast<size_t>(l);
+          const float t = arc[ul];
+          const bool positive = t > 0.0f;
+          // Handle 0 exists (the arc has a positive cell); its value is not used where T ≤ 0.
+          const double belief = s.belief.value(std::max(handle[ul], std::int32_t{0}));
+          const double pi = positive ? belief : 0.5;
+          prob[ul] = pi;
+          mass += positive ? static_cast<double>(t) : 0.0;
+          weighted += positive ? t * pi : 0.0;
           observed = observed || pi != 0.5;
         }
         if (!(mass > 0.0)) continue;
@@ -319,9 +331,9 @@ size_t attributeElevationToMap(model::ProbabilityTensor& tensor, const SonarDesc
         // factor of 0 at P_d d_k = π_k = 1 is exact). Non-candidates (T ≤ 0) contribute 1.
         if (explain) {
           double peak = 0.0;
-          for (int l = 0; l < levels; ++l) peak = std::max(peak, static_cast<double>(cell[static_cast<size_t>(l) * level_stride]));
+          for (int l = 0; l < levels; ++l) peak = std::max(peak, static_cast<double>(arc[static_cast<size_t>(l)]));
           for (int l = 0; l < levels; ++l) {
-            const double t = cell[static_cast<size_t>(l) * level_stride];
+            const double t = arc[static_cast<size_t>(l)];
             const double pd = t > 0.0 ? config.detection_probability * (t / peak) : 0.0;
             s.factor[static_cast<size_t>(l)] = pd > 0.0 ? (1.0 - pd * prob[static_cast<size_t>(l)]) / (1.0 - pd * 0.5) : 1.0;
           }
@@ -337,11 +349,12 @@ size_t attributeElevationToMap(model::ProbabilityTensor& tensor, const SonarDesc
           }
         }
         for (int l = 0; l < levels; ++l) {
-          float& t = cell[static_cast<size_t>(l) * level_stride];
-          if (!(t > 0.0f)) continue;
-          double w = weightPower(prob[static_cast<size_t>(l)] / mean, config.exponent);
-          if (explain) w *= s.others[static_cast<size_t>(l)];
-          t = static_cast<float>(t * std::min(config.max_weight, w));
+          const size_t ul = static_cast<size_t>(l);
+          const float t = arc[ul];
+          double w = weightPower(prob[ul] / mean, config.exponent);
+          if (explain) w *= s.others[ul];
+          const float weighted_t = static_cast<float>(t * std::min(config.max_weight, w));
+          cell[ul * level_stride] = t > 0.0f ? weighted_t : t;
         }
       }
     }

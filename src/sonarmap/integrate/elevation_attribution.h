@@ -51,8 +51,11 @@ struct ElevationAttributionConfig {
 };
 
 // `sonar` describes the tensor's grid (the pooled sonar). Returns the number of arcs re-weighted.
+// `mirrored_levels`: the caller knows that levels l and L − 1 − l are bit-identical
+// (model::TensorStructure::mirrored_levels); the search for arcs with a positive cell then reads only
+// the distinct half of the tensor. The result is the same either way.
 size_t attributeElevationToMap(model::ProbabilityTensor& tensor, const SonarDescription& sonar,
                                const map::OccupancyMap& map, const Pose& world_from_sonar,
-                               const ElevationAttributionConfig& config);
+                               const ElevationAttributionConfig& config, bool mirrored_levels = false);
 
 }  // namespace sonarmap::integrate

@@ -100,7 +100,9 @@ PreparedFrame prepareImage(const TensorIntegratorConfig& config, const SonarDesc
 void attachToMap(const TensorIntegratorConfig& config, FramePrep& prep, const map::OccupancyMap& map,
                  const Pose& world_from_sonar, FrameStats& stats) {
   const auto t0 = Clock::now();
-  attributeElevationToMap(prep.tensor, prep.ds, map, world_from_sonar, config.elevation_attribution);
+  attributeElevationToMap(prep.tensor, prep.ds, map, world_from_sonar, config.elevation_attribution,
+                          prep.structure.known && prep.structure.mirrored_levels);
+  if (config.elevation_attribution.enabled) prep.structure.mirrored_levels = false;  // re-weighted per level
   stats.preprocess_s += prep.preprocess_s;
   stats.tensor_s += prep.tensor_s + seconds(t0, Clock::now());
   stats.returns += prep.returns;
@@ -681,7 +683,7 @@ std::uint64_t FastContext::updateBox(const map::OccupancyMap& map, const map::In
           continue;
         }
         if (lane_values && len == kLanes) {  // one delta for the whole plan
-          if (!detail::laneGeometryFast(lanes, p.x(), p.y(), p.z(), dx.x(), dx.y(), dx.z(), g)) continue;
+          if (!detail::laneInsideFast(lanes, p.x(), p.y(), p.z(), dx.x(), dx.y(), dx.z(), g)) continue;
           std::fill(values.delta, values.delta + kLanes, plan.constant);
           count += static_cast<std::uint64_t>(detail::laneApply(values.delta, g, &run->log_odds, occupied, min_delta,
                                                                 map.clampLow(), map.clampHigh()));

@@ -242,9 +242,10 @@ SONARMAP_AVX2 inline __m256d inside4(const LaneParams& q, __m256d x, __m256d y, 
   return _mm256_and_pd(in, azimuth);
 }
 
-SONARMAP_AVX2 bool laneGeometryAvx2(const LaneParams& q, double px, double py, double pz, double dx, double dy,
-                                    double dz, LaneGeometry& g) {
-  __m256d xs[2], ys[2], zs[2], r2s[2];
+// The points p + i·d of a group (lanes 4h … 4h + 3 in xs[h], …), their r² and membership (written to
+// g.inside); returns whether any lane is inside.
+SONARMAP_AVX2 inline bool groupMembership(const LaneParams& q, double px, double py, double pz, double dx, double dy,
+                                          double dz, __m256d* xs, __m256d* ys, __m256d* zs, __m256d* r2s, LaneGeometry& g) {
   bool any = false;
   for (int h = 0; h < 2; ++h) {
     const __m256d i = _mm256_setr_pd(4.0 * h, 4.0 * h + 1, 4.0 * h + 2, 4.0 * h + 3);
@@ -256,7 +257,19 @@ SONARMAP_AVX2 bool laneGeometryAvx2(const LaneParams& q, double px, double py, d
     _mm256_store_pd(g.inside + 4 * h, _mm256_and_pd(in, _mm256_set1_pd(1.0)));
     any |= _mm256_movemask_pd(in) != 0;
   }
-  if (!any) return false;
+  return any;
+}
+
+SONARMAP_AVX2 bool laneInsideAvx2(const LaneParams& q, double px, double py, double pz, double dx, double dy, double dz,
+                                  LaneGeometry& g) {
+  __m256d xs[2], ys[2], zs[2], r2s[2];
+  return groupMembership(q, px, py, pz, dx, dy, dz, xs, ys, zs, r2s, g);
+}
+
+SONARMAP_AVX2 bool laneGeometryAvx2(const LaneParams& q, double px, double py, double pz, double dx, double dy,
+                                    double dz, LaneGeometry& g) {
+  __m256d xs[2], ys[2], zs[2], r2s[2];
+  if (!groupMembership(q, px, py, pz, dx, dy, dz, xs, ys, zs, r2s, g)) return false;
   for (int h = 0; h < 2; ++h) {
     const __m256d r = _mm256_sqrt_pd(r2s[h]);
     const __m256d inv = _mm256_div_pd(_mm256_set1_pd(1.0), _mm256_mul_pd(xs[h], r));  // 1 / (x·r)
@@ -388,6 +401,11 @@ bool laneGeometryFast(const LaneParams& q, double px, double py, double pz, doub
   return laneGeometryAvx2(q, px, py, pz, dx, dy, dz, g);
 }
 
+bool laneInsideFast(const LaneParams& q, double px, double py, double pz, double dx, double dy, double dz,
+                    LaneGeometry& g) {
+  return laneInsideAvx2(q, px, py, pz, dx, dy, dz, g);
+}
+
 int laneApply(const float* delta, const LaneGeometry& g, float* voxels, float occupied, float min_delta, float clamp_low,
               float clamp_high) {
   return laneApplyAvx2(delta, g, voxels, occupied, min_delta, clamp_low, clamp_high);
@@ -407,6 +425,7 @@ bool laneValuesBatch(const LaneTensor&, const LaneGeometry* const*, int count, b
 }
 int laneApply(const float*, const LaneGeometry&, float*, float, float, float, float) { return 0; }
 bool laneGeometryFast(const LaneParams&, double, double, double, double, double, double, LaneGeometry&) { return false; }
+bool laneInsideFast(const LaneParams&, double, double, double, double, double, double, LaneGeometry&) { return false; }
 
 #endif
 

@@ -48,6 +48,11 @@ void laneGeometry(const LaneParams& q, double px, double py, double pz, double d
 bool laneGeometryFast(const LaneParams& q, double px, double py, double pz, double dx, double dy, double dz,
                       LaneGeometry& g);
 
+// Only the membership part of laneGeometryFast (writes `inside` alone, the same values): for groups
+// whose delta is one constant, which need no coordinates.
+bool laneInsideFast(const LaneParams& q, double px, double py, double pz, double dx, double dy, double dz,
+                    LaneGeometry& g);
+
 // The tensor ([level][bin][beam] floats), the azimuth → beam lookup and the free-space limits.
 struct LaneTensor {
   const float* data = nullptr;

@@ -362,7 +362,20 @@ void buildWithStencils(const SonarDescription& sonar, const PolarImage& image, c
     for (int j = 0; j < cols; ++j)
       extent[static_cast<size_t>(j)] = freeSpaceExtent(sonar, sigma, first[static_cast<size_t>(j)], silent_limit);
   const float background = static_cast<float>(-config.first_return_free_log_odds);
-  if (structure) fillStructure(image, stencils, extent, *structure);
+  if (structure) {
+    fillStructure(image, stencils, extent, *structure);
+    structure->mirrored_levels = true;  // the copy at the end of every band
+  }
+  // The returns of each row (columns in increasing order), found once: every band visits the rows
+  // within its reach, 2·radius + 8 of them, and most pixels are not returns.
+  std::vector<int> row_begin(static_cast<size_t>(rows) + 1, 0), return_cols;
+  return_cols.reserve(static_cast<size_t>(rows) * static_cast<size_t>(cols) / 8);
+  for (int rb = 0; rb < rows; ++rb) {
+    const float* pixels = image.rowData(rb);
+    for (int cb = 0; cb < cols; ++cb)
+      if (pixels[cb] != 0.0f) return_cols.push_back(cb);
+    row_begin[static_cast<size_t>(rb) + 1] = static_cast<int>(return_cols.size());
+  }
   constexpr int kBand = 8;
   const int bands = (rows + kBand - 1) / kBand;
   const size_t level_stride = static_cast<size_t>(rows) * static_cast<size_t>(cols);
@@ -379,10 +392,9 @@ void buildWithStencils(const SonarDescription& sonar, const PolarImage& image, c
       // The returns within reach of the band: rows lo … hi.
       const int lo = std::max(0, a - radius), hi = std::min(rows, b + radius) - 1;
       for (int rb = lo; rb <= hi; ++rb) {
-        const float* pixels = image.rowData(rb);
         const float* above = rb > lo ? image.rowData(rb - 1) : nullptr;
-        for (int cb = 0; cb < cols; ++cb) {
-          if (pixels[cb] == 0.0f) continue;
+        for (int k = row_begin[static_cast<size_t>(rb)]; k < row_begin[static_cast<size_t>(rb) + 1]; ++k) {
+          const int cb = return_cols[static_cast<size_t>(k)];
           const ReturnStencils::Column c = stencils.column(cb);
           // Whole padded rows (their zero tail adds nothing) unless they would run past the last beam.
           const int n = c.first + c.width <= cols ? c.width : c.count;

@@ -77,6 +77,10 @@ class ReturnStencils;
 // evidence, which are reached ones.
 struct TensorStructure {
   bool known = false;  // false: nothing is known (another build path); consumers read the tensor
+  // Levels l and L − 1 − l hold bit-identical values (the stencil path stores the distinct levels and
+  // copies the mirrored ones), so a maximum over the levels needs only levels 0 … (L + 1) / 2 − 1.
+  // Elevation attribution re-weights each level by the map and ends it (the integrator clears it).
+  bool mirrored_levels = false;
   int rows = 0, cols = 0, radius = 0, beam_reach = 0;
   std::vector<std::int32_t> returns_sat;  // (rows + 1) × (cols + 1): returns in rows [0, i) × beams [0, j)
   std::vector<int> background_end, zero_start;  // per beam, see above
