@@ -7,10 +7,12 @@
 #include <atomic>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <unordered_set>
+#include <utility>
 
 #include "sonarmap/model/sensor_model.h"
 
@@ -180,6 +182,19 @@ void countVerdict(IdentifiabilityCounts& c, ArcVerdict v) {
     case ArcVerdict::kHidden: ++c.hidden; break;
     case ArcVerdict::kUnseen: ++c.unseen; break;
   }
+}
+
+// The columns of several segments as one projection: a column shared by two of them (one above the
+// other) counts once, with the voxels of both.
+std::vector<AxisColumn> mergedColumns(const std::vector<const Segment*>& segments) {
+  if (segments.size() == 1) return segments.front()->columns;
+  std::map<std::pair<double, double>, double> weight;
+  for (const Segment* g : segments)
+    for (const AxisColumn& c : g->columns) weight[{c.xy.x(), c.xy.y()}] += c.weight;
+  std::vector<AxisColumn> out;
+  out.reserve(weight.size());
+  for (const auto& [xy, w] : weight) out.push_back({Eigen::Vector2d(xy.first, xy.second), w});
+  return out;
 }
 
 }  // namespace
@@ -451,9 +466,10 @@ EvaluationResult evaluateMap(const VoxelSource& source, const GroundTruthGeometr
     }
   }
 
-  double error_sum = 0.0, position_sum = 0.0;
+  double error_sum = 0.0, centroid_error_sum = 0.0, position_sum = 0.0;
   size_t axis_found = 0, compact_found = 0;
-  loc.max_error = loc.max_position_error = kNaN;
+  loc.max_error = loc.max_centroid_error = loc.max_position_error = kNaN;
+  auto maxOf = [](double a, double b) { return std::isnan(a) ? b : std::max(a, b); };
   for (size_t i = 0; i < objects.size(); ++i) {
     const GroundTruthObject& o = objects[i];
     ObjectLocalisation ol;
@@ -504,7 +520,7 @@ EvaluationResult evaluateMap(const VoxelSource& source, const GroundTruthGeometr
 
     ol.segments = matched[i].size();
     ol.found = !matched[i].empty();
-    ol.horizontal_error = ol.position_error = kNaN;
+    ol.horizontal_error = ol.centroid_horizontal_error = ol.position_error = kNaN;
     ol.map_bottom = ol.map_top = kNaN;
     if (ol.found) {
       Vec3 sum = Vec3::Zero();
@@ -518,19 +534,26 @@ EvaluationResult evaluateMap(const VoxelSource& source, const GroundTruthGeometr
       ol.centroid = sum / static_cast<double>(ol.voxels);
       ol.map_bottom = lo;
       ol.map_top = hi;
+      ol.axis.centroid = ol.axis.axis = ol.centroid.head<2>();
       ++loc.found;
       if (!ol.structure) {
-        ol.horizontal_error = std::hypot(ol.centroid.x() - o.reference.x(), ol.centroid.y() - o.reference.y());
+        ol.centroid_horizontal_error = std::hypot(ol.centroid.x() - o.reference.x(), ol.centroid.y() - o.reference.y());
+        ol.horizontal_error = ol.centroid_horizontal_error;
         ol.position_error = (ol.centroid - o.reference).norm();
         if (o.vertical_axis) {
+          // The axis from the columns of all its segments (one pylon cut in two by a gap is one circle).
+          ol.axis = fitVerticalAxis(mergedColumns(matched[i]), s, config.segmentation.axis_fit);
+          ol.horizontal_error = (ol.axis.axis - o.reference.head<2>()).norm();
           ++axis_found;
+          loc.axes_fitted += ol.axis.fitted();
           error_sum += ol.horizontal_error;
-          loc.max_error = std::isnan(loc.max_error) ? ol.horizontal_error : std::max(loc.max_error, ol.horizontal_error);
+          centroid_error_sum += ol.centroid_horizontal_error;
+          loc.max_error = maxOf(loc.max_error, ol.horizontal_error);
+          loc.max_centroid_error = maxOf(loc.max_centroid_error, ol.centroid_horizontal_error);
         } else {
           ++compact_found;
           position_sum += ol.position_error;
-          loc.max_position_error =
-              std::isnan(loc.max_position_error) ? ol.position_error : std::max(loc.max_position_error, ol.position_error);
+          loc.max_position_error = maxOf(loc.max_position_error, ol.position_error);
         }
       }
     } else {
@@ -540,6 +563,7 @@ EvaluationResult evaluateMap(const VoxelSource& source, const GroundTruthGeometr
     loc.objects.push_back(ol);
   }
   loc.mean_error = axis_found ? error_sum / static_cast<double>(axis_found) : kNaN;
+  loc.mean_centroid_error = axis_found ? centroid_error_sum / static_cast<double>(axis_found) : kNaN;
   loc.mean_position_error = compact_found ? position_sum / static_cast<double>(compact_found) : kNaN;
   return result;
 }

@@ -127,7 +127,13 @@ struct ObjectLocalisation {
   size_t segments = 0;          // segments matched to it
   size_t voxels = 0;            // their voxels
   Vec3 centroid = Vec3::Zero(); // voxel-weighted mean of their centroids
-  double horizontal_error = 0.0;  // m, ‖(centroid − reference).xy‖ (NaN if not found or a structure)
+  // Vertical-axis objects: the axis fitted to the columns of all their segments together (axis_fit.h),
+  // the centroid's (x, y) when the fit falls back. Others: the centroid's (x, y), outcome too_few_columns.
+  AxisFit axis;
+  // m: vertical-axis objects ‖axis − reference.xy‖, others ‖(centroid − reference).xy‖ (NaN if not
+  // found or a structure).
+  double horizontal_error = 0.0;
+  double centroid_horizontal_error = 0.0;  // m, ‖(centroid − reference).xy‖ (the estimate before the axis fit)
   double position_error = 0.0;    // m, ‖centroid − reference‖ (NaN if not found or a structure)
   // Vertical extent of the matched segments against the object's visible part (exposed surface
   // samples in its bounds): the lowest bottom / highest top face of their voxels (NaN if not found).
@@ -151,8 +157,11 @@ struct LocalisationMetrics {
   std::vector<std::string> missing;           // objects not found
   std::vector<std::string> missing_in_view;   // of those, the expected ones: the real misses
   std::vector<FalseObject> false_objects;     // segments matched to no object
-  // m, over found vertical-axis objects: the horizontal error (B's pylon figure). NaN if none.
+  // m, over found vertical-axis objects: the horizontal error of the axis (B's pylon figure). NaN if none.
   double mean_error = 0.0, max_error = 0.0;
+  // m, the same objects' centroid_horizontal_error (the figure before the axis fit), for comparison.
+  double mean_centroid_error = 0.0, max_centroid_error = 0.0;
+  size_t axes_fitted = 0;  // found vertical-axis objects whose axis is a fitted circle, not a fallback
   // m, over found objects that are neither vertical-axis nor structures: the 3-D error. NaN if none.
   double mean_position_error = 0.0, max_position_error = 0.0;
 };

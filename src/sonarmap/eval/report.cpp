@@ -25,6 +25,19 @@ std::string fmt(double v, const char* unit = "", int decimals = 3) {
 }
 std::string pct(double v) { return std::isfinite(v) ? fmt(100.0 * v, " %", 1) : "n/a"; }
 
+// A vertical-axis object's axis estimate; null for the others and when not found.
+nlohmann::json axisJson(const ObjectLocalisation& o) {
+  if (!o.vertical_axis || !o.found || o.structure) return nullptr;
+  const AxisFit& a = o.axis;
+  return {{"xy", {num(a.axis.x()), num(a.axis.y())}},
+          {"outcome", toString(a.outcome)},
+          {"radius_m", num(a.radius)},
+          {"arc_deg", num(a.arc_deg)},
+          {"spread_m", num(a.spread)},
+          {"columns", a.columns},
+          {"inliers", a.inliers}};
+}
+
 nlohmann::json toJson(const EvaluationResult& r) {
   nlohmann::json j;
   j["voxel_size_m"] = r.voxel_size;
@@ -68,6 +81,8 @@ nlohmann::json toJson(const EvaluationResult& r) {
                        {"voxels", o.voxels},
                        {"centroid", o.found ? vec(o.centroid) : nlohmann::json(nullptr)},
                        {"horizontal_error_m", num(o.horizontal_error)},
+                       {"centroid_horizontal_error_m", num(o.centroid_horizontal_error)},
+                       {"axis", axisJson(o)},
                        {"position_error_m", num(o.position_error)},
                        {"true_bottom_m", num(o.true_bottom)},
                        {"true_top_m", num(o.true_top)},
@@ -90,6 +105,9 @@ nlohmann::json toJson(const EvaluationResult& r) {
                        {"false_objects", false_objects},
                        {"mean_error_m", num(L.mean_error)},
                        {"max_error_m", num(L.max_error)},
+                       {"mean_centroid_error_m", num(L.mean_centroid_error)},
+                       {"max_centroid_error_m", num(L.max_centroid_error)},
+                       {"axes_fitted", L.axes_fitted},
                        {"mean_position_error_m", num(L.mean_position_error)},
                        {"max_position_error_m", num(L.max_position_error)}};
   nlohmann::json points = nlohmann::json::array();
@@ -167,8 +185,14 @@ std::string formatReport(const EvaluationResult& r) {
       o << (l.in_view ? "MISSED" : "not found (never in line of sight)");
     else if (l.structure)
       o << "found (structure, " << l.voxels << " voxels)";
-    else if (l.vertical_axis)
-      o << fmt(l.horizontal_error, " m", 2) << " horizontal (" << l.voxels << " voxels)";
+    else if (l.vertical_axis) {
+      o << fmt(l.horizontal_error, " m", 2) << " horizontal (" << l.voxels << " voxels; ";
+      if (l.axis.fitted())
+        o << "axis of a circle r " << fmt(l.axis.radius, " m", 2) << " over " << fmt(l.axis.arc_deg, "°", 0) << ", centroid "
+          << fmt(l.centroid_horizontal_error, " m", 2) << ")";
+      else
+        o << "centroid: " << toString(l.axis.outcome) << ")";
+    }
     else
       o << fmt(l.position_error, " m", 2) << " (" << l.voxels << " voxels)";
     if (l.found) o << ", top " << fmt(l.map_top - l.true_top, " m", 2) << " vs truth";
@@ -176,7 +200,8 @@ std::string formatReport(const EvaluationResult& r) {
   }
   if (L.found)
     o << "  localisation         pylons/piles mean " << fmt(L.mean_error, " m", 2) << ", max " << fmt(L.max_error, " m", 2)
-      << "; other objects mean " << fmt(L.mean_position_error, " m", 2) << "\n";
+      << " (" << L.axes_fitted << " axes fitted; by centroids " << fmt(L.mean_centroid_error, " m", 2)
+      << "); other objects mean " << fmt(L.mean_position_error, " m", 2) << "\n";
   o << "  solid-inclusive      precision counting solids as correct " << fmt(r.solid_inclusive.precision_solids_correct)
     << ", F1 " << fmt(r.solid_inclusive.f1_solids_correct) << " (not a headline figure)\n";
   o << "  PR-curve area        " << fmt(r.pr_curve.area) << "  (surface precision; recall span " << fmt(r.pr_curve.recall_min)

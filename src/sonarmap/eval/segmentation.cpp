@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <unordered_map>
 #include <unordered_set>
+#include <utility>
 
 namespace sonarmap::eval {
 
@@ -60,6 +61,7 @@ void SegmentationConfig::validate() const {
   if (!(min_height_above_floor >= 0.0) || !std::isfinite(min_height_above_floor))
     bad("min_height_above_floor", "must be non-negative and finite");
   if (!(min_segment_volume >= 0.0) || !std::isfinite(min_segment_volume)) bad("min_segment_volume", "must be non-negative and finite");
+  axis_fit.validate();
 }
 
 std::vector<double> coneOpening(const std::vector<double>& height, int cols, int rows, double cell, double slope) {
@@ -131,6 +133,7 @@ SegmentationResult segmentObjects(const OccupiedVoxelPass& occupied, double voxe
   std::deque<Index3> queue;
   while (!above.empty()) {
     Segment seg;
+    std::unordered_map<Index3, size_t, Index3Hash> column_count;
     Index3 sum = Index3::Zero();  // integer sums: the centroid does not depend on the visiting order
     queue.push_back(*above.begin());
     above.erase(above.begin());
@@ -138,6 +141,7 @@ SegmentationResult segmentObjects(const OccupiedVoxelPass& occupied, double voxe
       const Index3 v = queue.front();
       queue.pop_front();
       ++seg.voxels;
+      ++column_count[Index3(v.x(), v.y(), 0)];
       const Vec3 lo = v.cast<double>() * s;
       sum += v;
       seg.box.extend(lo);
@@ -153,7 +157,17 @@ SegmentationResult segmentObjects(const OccupiedVoxelPass& occupied, double voxe
     }
     seg.centroid = (sum.cast<double>() / static_cast<double>(seg.voxels) + Vec3::Constant(0.5)) * s;
     seg.volume = static_cast<double>(seg.voxels) * s * s * s;
-    if (seg.volume >= config.min_segment_volume * (1.0 - 1e-9)) result.segments.push_back(seg);
+    if (seg.volume < config.min_segment_volume * (1.0 - 1e-9)) continue;
+    std::vector<std::pair<Index3, size_t>> seg_columns(column_count.begin(), column_count.end());
+    std::sort(seg_columns.begin(), seg_columns.end(), [](const auto& a, const auto& b) {
+      return std::tie(a.first.x(), a.first.y()) < std::tie(b.first.x(), b.first.y());
+    });
+    seg.columns.reserve(seg_columns.size());
+    for (const auto& [c, count] : seg_columns)
+      seg.columns.push_back({(Eigen::Vector2d(static_cast<double>(c.x()), static_cast<double>(c.y())) + Eigen::Vector2d::Constant(0.5)) * s,
+                             static_cast<double>(count)});
+    seg.axis = fitVerticalAxis(seg.columns, s, config.axis_fit);
+    result.segments.push_back(std::move(seg));
   }
   std::sort(result.segments.begin(), result.segments.end(), [](const Segment& a, const Segment& b) {
     return a.voxels != b.voxels ? a.voxels > b.voxels

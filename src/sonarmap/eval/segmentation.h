@@ -15,10 +15,13 @@
 //     floor of their column.
 //  4. Segments: 26-connected components of the object voxels, kept if their volume is at least
 //     `min_segment_volume` (a single voxel of speckle is not an object).
+//  5. Each segment's horizontal projection (its voxels' columns) and the vertical axis fitted to it
+//     (axis_fit.h), for the objects that stand on one: piles, pylons.
 #include <cstddef>
 #include <functional>
 #include <vector>
 
+#include "sonarmap/eval/axis_fit.h"
 #include "sonarmap/geometry/aabb.h"
 #include "sonarmap/map/block_layer.h"
 
@@ -36,6 +39,8 @@ struct SegmentationConfig {
   // m³. Smaller connected pieces are dropped as speckle: 20 voxels at 0.1 m; any single voxel of
   // 0.3 m or more counts.
   double min_segment_volume = 0.02;
+  // Step 5: when a circle fitted to a segment's columns is trusted as its axis (axis_fit.h).
+  AxisFitConfig axis_fit;
 
   void validate() const;  // throws std::invalid_argument naming the field
 };
@@ -45,6 +50,10 @@ struct Segment {
   Vec3 centroid = Vec3::Zero();  // mean of the voxel centres
   AlignedBox box;                // of the voxels' cubes
   double volume = 0.0;           // m³
+  // The centre of every map column (x, y) holding a voxel of the segment, weighted by their number,
+  // sorted by (x, y).
+  std::vector<AxisColumn> columns;
+  AxisFit axis;  // fitVerticalAxis(columns): the circle's centre, or the centroid with the reason
 };
 
 // The occupied voxels, visited as often as the segmentation needs (twice). `visit` calls its
