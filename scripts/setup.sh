@@ -10,6 +10,7 @@ PACKAGES=(
   libcli11-dev                                # command line
   libyaml-cpp-dev nlohmann-json3-dev          # config, dataset.yaml, JSON outputs
   libpng-dev                                  # polar images
+  libdeflate-dev                              # fast inflate for reading grey sonar PNGs (libpng stays the reference; docs/performance.md §11)
   libxxhash-dev                               # XXH3: the map file's checksums (format version 2, docs/map.md)
   libopenvdb-dev libboost-iostreams-dev liboctomap-dev  # map file formats (OpenVDB needs Boost.Iostreams)
   libgeographiclib-dev                        # lat/lon -> local tangent plane

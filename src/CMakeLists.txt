@@ -42,7 +42,7 @@ sonarmap_component(engine MODULES engine
 # Files in and out: dataset format, sonar readers, map formats, images.
 sonarmap_component(io MODULES io
                    PUBLIC_DEPS sonarmap::core sonarmap::engine yaml-cpp nlohmann_json::nlohmann_json
-                   PRIVATE_DEPS PNG::PNG octomap OpenVDB::openvdb ${GeographicLib_LIBRARIES})
+                   PRIVATE_DEPS PNG::PNG PkgConfig::LIBDEFLATE octomap OpenVDB::openvdb ${GeographicLib_LIBRARIES})
 # The metrics harness: core types; JSON (nlohmann) only inside report.cpp, whose header gives text. No
 # Embree, no assimp, no file formats, so a user of the metrics (or a ground truth of their own) does
 # not pull in the simulator.

@@ -324,11 +324,13 @@ void forEachStoredLeaf(const map::OccupancyMap& map, const std::string& path, Fn
 
 // The log-odds and observation trees of a map whose blocks are whole OpenVDB leaves (block size a
 // multiple of 8): the trees forEachStoredLeaf's callback would build (the same leaves, values and
-// active masks; test MapFile.LeafFilledGridsEqualGridsSetVoxelByVoxel), in one pass per leaf: the
-// map's rows of 8 voxels read in memory order, each stored voxel written straight into both leaves'
-// buffers, the one active mask built aside and given to both. Returns the number of stored voxels.
+// active masks; test MapFile.LeafFilledGridsEqualGridsSetVoxelByVoxel), in one pass per leaf. A
+// voxel that is not stored has all-zero bits, which is the grids' background (0.0f, 0), so every
+// voxel of a leaf with a stored one is copied without a branch; the active mask is built as words
+// (offset x·64 + y·8 + z: word x, bit y·8 + z) and given to both leaves. Returns the stored count.
 std::int64_t fillWholeLeaves(const map::OccupancyMap& map, const std::string& path, openvdb::FloatTree& log_odds,
                              openvdb::Int32Tree& observations) {
+  static_assert(openvdb::util::NodeMask<3>::WORD_COUNT == 8);
   const auto& layer = map.layer();
   const int n = layer.blockSize();
   std::int64_t stored = 0;
@@ -338,42 +340,45 @@ std::int64_t fillWholeLeaves(const map::OccupancyMap& map, const std::string& pa
     for (int lz = 0; lz < n; lz += 8)
       for (int ly = 0; ly < n; ly += 8)
         for (int lx = 0; lx < n; lx += 8) {
+          std::uint64_t words[8] = {};
+          for (int z = 0; z < 8; ++z)
+            for (int y = 0; y < 8; ++y) {
+              const map::OccupancyVoxel* row = voxels + (static_cast<std::size_t>(lz + z) * n + static_cast<std::size_t>(ly + y)) * n + lx;
+              for (int x = 0; x < 8; ++x) words[x] |= std::uint64_t{isStored(row[x])} << (y * 8 + z);
+            }
+          std::uint64_t any = 0;
+          for (std::uint64_t w : words) any |= w;
+          if (any == 0) continue;
           const map::Index3 first = origin + map::Index3(lx, ly, lz);
-          const bool in_range = inCoordRange(first) && inCoordRange(first + map::Index3(7, 7, 7));
-          float* lo = nullptr;
-          std::int32_t* ob = nullptr;
-          openvdb::FloatTree::LeafNodeType* lo_leaf = nullptr;
-          openvdb::Int32Tree::LeafNodeType* ob_leaf = nullptr;
-          openvdb::util::NodeMask<3> mask;
+          if (!(inCoordRange(first) && inCoordRange(first + map::Index3(7, 7, 7)))) {
+            // Some voxel of the leaf is out of range: throw (as toCoord) if a stored one is.
+            for (int x = 0; x < 8; ++x)
+              for (int b = 0; b < 64; ++b)
+                if ((words[x] >> b) & 1u) toCoord(first + map::Index3(x, b >> 3, b & 7), path);
+          }
+          // The origin of a leaf with a voxel in range fits in 32 bits (the range is half of it).
+          const openvdb::Coord leaf_origin(static_cast<std::int32_t>(first.x()), static_cast<std::int32_t>(first.y()),
+                                           static_cast<std::int32_t>(first.z()));
+          openvdb::FloatTree::LeafNodeType* lo_leaf = log_odds.touchLeaf(leaf_origin);
+          openvdb::Int32Tree::LeafNodeType* ob_leaf = observations.touchLeaf(leaf_origin);
+          float* lo = lo_leaf->buffer().data();
+          std::int32_t* ob = ob_leaf->buffer().data();
           for (int z = 0; z < 8; ++z)
             for (int y = 0; y < 8; ++y) {
               const map::OccupancyVoxel* row = voxels + (static_cast<std::size_t>(lz + z) * n + static_cast<std::size_t>(ly + y)) * n + lx;
               for (int x = 0; x < 8; ++x) {
-                const map::OccupancyVoxel& v = row[x];
-                if (!isStored(v)) continue;
-                if (!lo_leaf) {
-                  if (!in_range) toCoord(first + map::Index3(x, y, z), path);  // throws when out of range
-                  // The origin of a leaf with a voxel in range fits in 32 bits (the range is half of it).
-                  const openvdb::Coord leaf_origin(static_cast<std::int32_t>(first.x()), static_cast<std::int32_t>(first.y()),
-                                                   static_cast<std::int32_t>(first.z()));
-                  lo_leaf = log_odds.touchLeaf(leaf_origin);
-                  ob_leaf = observations.touchLeaf(leaf_origin);
-                  lo = lo_leaf->buffer().data();
-                  ob = ob_leaf->buffer().data();
-                } else if (!in_range) {
-                  toCoord(first + map::Index3(x, y, z), path);
-                }
                 const openvdb::Index offset = static_cast<openvdb::Index>((x << 6) | (y << 3) | z);
-                lo[offset] = v.log_odds;
-                ob[offset] = std::bit_cast<std::int32_t>(v.observations);
-                mask.setOn(offset);
-                ++stored;
+                lo[offset] = row[x].log_odds;
+                ob[offset] = std::bit_cast<std::int32_t>(row[x].observations);
               }
             }
-          if (lo_leaf) {
-            lo_leaf->setValueMask(mask);
-            ob_leaf->setValueMask(mask);
+          openvdb::util::NodeMask<3> mask;
+          for (int x = 0; x < 8; ++x) {
+            mask.getWord<std::uint64_t>(static_cast<openvdb::Index>(x)) = words[x];
+            stored += std::popcount(words[x]);
           }
+          lo_leaf->setValueMask(mask);
+          ob_leaf->setValueMask(mask);
         }
   }
   return stored;
@@ -671,21 +676,28 @@ MapSummary summarizeMap(const map::OccupancyMap& map) {
     const map::Index3 origin = layer.blockOrigin(bi);
     map::Index3 lo(n, n, n), hi(-1, -1, -1);
     const map::OccupancyVoxel* v = block->data();
+    // Counted without a branch per voxel (classify's three cases as 0/1 sums: the same counts, NaN
+    // log-odds included, which classify calls unknown); a row's observed x range is looked for only
+    // in a row with an observed voxel, from both ends.
+    const float occupied = map.occupiedLogOdds();
     for (int z = 0; z < n; ++z)
-      for (int y = 0; y < n; ++y) {
-        int first = n, last = -1;  // the row's observed x range
-        for (int x = 0; x < n; ++x, ++v) {
-          if (v->observations == 0) continue;
-          ++s.observed;
-          switch (map.classify(*v)) {
-            case map::Occupancy::kOccupied: ++s.occupied; break;
-            case map::Occupancy::kFree: ++s.free; break;
-            case map::Occupancy::kUnknown: ++s.unknown_observed; break;
-          }
-          first = std::min(first, x);
-          last = x;
+      for (int y = 0; y < n; ++y, v += n) {
+        std::size_t seen = 0, occ = 0, fr = 0;
+        for (int x = 0; x < n; ++x) {
+          const bool observed = v[x].observations != 0;
+          seen += observed;
+          const bool is_occupied = v[x].log_odds >= occupied;  // classify's order: occupied first
+          occ += observed & is_occupied;
+          fr += observed & !is_occupied & (v[x].log_odds <= -occupied);
         }
-        if (last < 0) continue;
+        if (seen == 0) continue;
+        s.observed += seen;
+        s.occupied += occ;
+        s.free += fr;
+        s.unknown_observed += seen - occ - fr;
+        int first = 0, last = n - 1;
+        while (v[first].observations == 0) ++first;
+        while (v[last].observations == 0) --last;
         lo = lo.cwiseMin(map::Index3(first, y, z));
         hi = hi.cwiseMax(map::Index3(last, y, z));
       }

@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "sonarmap/io/atomic_file.h"
+#include "sonarmap/io/detail/png_grey_fast.h"
 
 namespace sonarmap::io {
 namespace {
@@ -173,6 +174,14 @@ std::vector<std::uint8_t> readFileBytes(const std::string& path) {
 }  // namespace
 
 GreyPng decodeGreyPng(const std::uint8_t* data, std::size_t size, const std::string& name) {
+  // Grey 8/16-bit non-interlaced files (what sonar datasets hold) through libdeflate; anything else,
+  // and any file the fast path does not fully verify, through libpng with its rules and messages.
+  GreyPng fast;
+  if (detail::decodeGreyPngFast(data, size, fast)) return fast;
+  return detail::decodeGreyPngWithLibpng(data, size, name);
+}
+
+GreyPng detail::decodeGreyPngWithLibpng(const std::uint8_t* data, std::size_t size, const std::string& name) {
   const Decoded d = decode(data, size, name);
   const Header& h = d.header;
   const bool colour = h.channels >= 3;
@@ -308,6 +317,8 @@ void requireSensorBitDepth(const GreyPng& png, const std::string& path, const So
   if (png.bit_depth > 8 && sonar.intensity_bits <= 8)
     throw std::runtime_error(path + ": " + std::to_string(png.bit_depth) + "-bit image, but " + declared +
                              " in the sensor description");
+  // A b-bit PNG holds values up to 2^b − 1: within a sensor of at least b bits, nothing to scan.
+  if (png.bit_depth <= sonar.intensity_bits) return;
   const double full_scale = std::ldexp(1.0, sonar.intensity_bits) - 1.0;
   for (float v : png.image.data())
     if (v > full_scale)
