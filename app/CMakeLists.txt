@@ -31,5 +31,14 @@ sonarmap_target_defaults(sonarmap_report)
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
 add_executable(sonarmap_cli ${cli_sources})
 set_target_properties(sonarmap_cli PROPERTIES OUTPUT_NAME sonarmap RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-target_link_libraries(sonarmap_cli PRIVATE sonarmap::sonarmap sonarmap_report CLI11::CLI11)
+# OpenVDB first among the program's libraries: Debian builds it BIND_NOW with ~69 k of the ~105 k
+# symbol relocations the program's start-up resolves, most of them its own vtables and type
+# infos, and the loader looks every symbol up library by library in load order. First in that
+# order (after the program) its own symbols are found at once rather than after ~20 other
+# libraries (docs/performance.md §11). One linker flag, so that CMake neither moves nor merges it
+# with the later OpenVDB::openvdb; --no-as-needed keeps it a direct dependency although the program
+# calls OpenVDB only through libsonarmap_io.
+target_link_libraries(sonarmap_cli PRIVATE
+                      "-Wl,--push-state,--no-as-needed,$<TARGET_LINKER_FILE:OpenVDB::openvdb>,--pop-state"
+                      sonarmap::sonarmap sonarmap_report CLI11::CLI11)
 sonarmap_target_defaults(sonarmap_cli)

@@ -53,6 +53,13 @@ void MapIoLoad(benchmark::State& state) {
 }
 BENCHMARK(MapIoLoad)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The summary `sonarmap map` writes into run.json (counts by class, the observed box).
+void MapIoSummary(benchmark::State& state) {
+  const auto m = millionVoxelMap();
+  for (auto _ : state) benchmark::DoNotOptimize(io::summarizeMap(m));
+}
+BENCHMARK(MapIoSummary)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void MapIoChecksum(benchmark::State& state) {
   const auto m = millionVoxelMap();
   for (auto _ : state) benchmark::DoNotOptimize(io::mapChecksum(m));
