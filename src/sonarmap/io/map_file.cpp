@@ -1,10 +1,14 @@
 #include "sonarmap/io/map_file.h"
 
 #include <openvdb/io/File.h>
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #include <openvdb/openvdb.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <array>
 #include <map>
 #include <memory>
@@ -106,15 +110,6 @@ constexpr const char* kDataChecksumKey = "checksum_xxh3_64";
 // "string"), value (uint32 length + bytes). The value digits start this far after the name.
 constexpr size_t kChecksumValueOffset = 4 + 6 + 4;
 
-std::string readAll(const std::string& path, const std::string& name) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(name + ": cannot open");
-  std::string bytes(static_cast<size_t>(std::filesystem::file_size(path)), '\0');
-  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  if (!in) throw std::runtime_error(name + ": read failed");
-  return bytes;
-}
-
 // The first file-checksum key in `text` (either version's) and the hash it names.
 struct ChecksumKeyAt {
   size_t at = std::string::npos;  // offset of the key, npos if none
@@ -126,34 +121,52 @@ ChecksumKeyAt findChecksumKey(std::string_view text) {
   return {v2, false};
 }
 
-// Position of the 16 checksum digits in `bytes` (npos if none) and the hash its key names.
-size_t checksumPosition(const std::string& bytes, bool& fnv) {
-  const ChecksumKeyAt key = findChecksumKey(bytes);
-  fnv = key.fnv;
-  if (key.at == std::string::npos) return key.at;
-  const size_t pos = key.at + kFileChecksumKeySize + kChecksumValueOffset;
-  return pos + 16 <= bytes.size() ? pos : std::string::npos;
-}
-
-std::uint64_t fileHash(const std::string& bytes, bool fnv) {
-  if (!fnv) return XXH3_64bits(bytes.data(), bytes.size());
-  Fnv f;
-  f.bytes(bytes.data(), bytes.size());
-  return f.h;
-}
-
+// Stamps the file checksum into a written file. The file is mapped read-only and hashed in place,
+// its 16 digits hashed as the placeholder whatever they hold, and the digits written with pwrite:
+// no copy of the file in memory (reading back a 31 MB map was ~0.4 s per 1 000 frames of `sonarmap
+// map`, docs/performance.md §11).
 void stampFileChecksumAs(const std::string& file, const std::string& name) {
-  std::string bytes = readAll(file, name);
-  bool fnv = false;
-  const size_t pos = checksumPosition(bytes, fnv);
-  if (pos == std::string::npos) throw std::runtime_error(name + ": no '" + std::string(kFileChecksumKey) + "' metadata to stamp");
-  bytes.replace(pos, 16, kChecksumPlaceholder);
-  const std::string digits = hex64(fileHash(bytes, fnv));
-  std::fstream io(file, std::ios::binary | std::ios::in | std::ios::out);
-  io.seekp(static_cast<std::streamoff>(pos));
-  io.write(digits.data(), 16);
-  io.flush();
-  if (!io) throw std::runtime_error(name + ": cannot write the file checksum");
+  const int fd = ::open(file.c_str(), O_RDWR | O_CLOEXEC);
+  if (fd < 0) throw std::runtime_error(name + ": cannot open to write the file checksum: " + std::strerror(errno));
+  struct Close {
+    int fd;
+    ~Close() { ::close(fd); }
+  } close_fd{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) throw std::runtime_error(name + ": cannot stat to write the file checksum: " + std::strerror(errno));
+  const auto size = static_cast<size_t>(st.st_size);
+  const std::string missing = name + ": no '" + std::string(kFileChecksumKey) + "' metadata to stamp";
+  if (size == 0) throw std::runtime_error(missing);
+  void* mapped = ::mmap(nullptr, size, PROT_READ, MAP_SHARED, fd, 0);
+  if (mapped == MAP_FAILED) throw std::runtime_error(name + ": cannot map to write the file checksum: " + std::strerror(errno));
+  struct Unmap {
+    void* p;
+    size_t n;
+    ~Unmap() { ::munmap(p, n); }
+  } unmap{mapped, size};
+  const char* bytes = static_cast<const char*>(mapped);
+  const ChecksumKeyAt key = findChecksumKey(std::string_view(bytes, size));
+  if (key.at == std::string::npos) throw std::runtime_error(missing);
+  const size_t pos = key.at + kFileChecksumKeySize + kChecksumValueOffset;
+  if (pos + 16 > size) throw std::runtime_error(missing);
+  // Every byte of the file, the 16 digits read as the placeholder (as verifyMapFileChecksum reads them).
+  std::uint64_t hash = 0;
+  if (key.fnv) {
+    Fnv f;
+    f.bytes(bytes, pos);
+    f.bytes(kChecksumPlaceholder, 16);
+    f.bytes(bytes + pos + 16, size - pos - 16);
+    hash = f.digest();
+  } else {
+    Xxh3 x;
+    x.bytes(bytes, pos);
+    x.bytes(kChecksumPlaceholder, 16);
+    x.bytes(bytes + pos + 16, size - pos - 16);
+    hash = x.digest();
+  }
+  const std::string digits = hex64(hash);
+  if (::pwrite(fd, digits.data(), 16, static_cast<off_t>(pos)) != 16)
+    throw std::runtime_error(name + ": cannot write the file checksum: " + std::strerror(errno));
 }
 
 std::uint64_t physicalMemoryBytes() {
@@ -500,7 +513,7 @@ void verifyMapFileChecksum(const std::string& path) {
   char magic[4] = {};
   if (size < 8 || !in.read(magic, 4) || std::memcmp(magic, "\x20\x42\x44\x56", 4) != 0)
     throw std::runtime_error(path + ": not an OpenVDB file (bad magic number)");
-  // Pass 1: where the 16 digits are (the first occurrence of a key, as checksumPosition) and which
+  // Pass 1: where the 16 digits are (the first occurrence of a key, as stampFileChecksumAs finds it) and which
   // hash the key names.
   const size_t key_size = kFileChecksumKeySize;
   size_t pos = std::string::npos;
