@@ -1,9 +1,9 @@
 // The batch ESDF (EsdfMap::rebuild) runs its passes on TBB's threads: its field must not depend on the
 // number of threads or on their interleaving. Compared voxel by voxel (parent offsets and classes,
 // exactly) with the same rebuild on one thread, on random maps of a few hundred blocks (so that every
-// phase of the lower wave has many blocks to run concurrently), both unknown settings, with a track
-// and holes of unallocated blocks. That the one-thread field equals the brute-force EDT is
-// tests/esdf_test.cpp (RandomMaps.BatchEqualsBruteForce, BlockOrderEqualsTheReferenceOrder).
+// pass of the separable EDT has many lines of blocks to run concurrently), both unknown settings, with
+// a track and holes of unallocated blocks. That the one-thread field equals the brute-force EDT is
+// tests/esdf_test.cpp (RandomMaps.BatchIsTheExactEdtOnEveryVoxelAndFramesFollowIt, BatchEqualsBruteForce).
 // Also built into sonarmap_engine_stress, which scripts/tsan.sh runs under ThreadSanitizer.
 #include <gtest/gtest.h>
 #include <tbb/info.h>
@@ -67,7 +67,7 @@ TEST(EsdfParallel, BatchOnManyThreadsEqualsOneThreadOnEveryVoxel) {
                      a.parent[2] != b->parent[2];
       });
       EXPECT_EQ(different, 0u) << "of " << voxels << " voxels";
-      EXPECT_GT(with_parent, voxels / 2);  // the waves ran
+      EXPECT_GT(with_parent, voxels / 2);  // the transform ran
       EXPECT_GT(stats.lowered_voxels, 0u);
     }
 }

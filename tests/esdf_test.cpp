@@ -581,6 +581,55 @@ TEST_P(RandomMaps, LocalRadiusStaysExactNearTheVehicleOnALongMission) {
   compareWithBruteForce(e, m, {}, "after flushPending");
 }
 
+// The batch is an exact separable EDT (separable_edt.cpp): equal to the brute force on every voxel, not
+// only to the tolerance (the waves are not: ~1-7 % of the voxels of these maps differ by less than
+// the tolerance). Blocks of 4 voxels, so the range (6 voxels) spans two blocks and the halo of
+// temporary blocks in unallocated space is two blocks deep: a dense part with holes of one and more
+// blocks, and isolated blocks off it along every axis (gaps longer and shorter than the range, rows
+// whose only features lie in another block line). Then incremental frames from that field.
+TEST_P(RandomMaps, BatchIsTheExactEdtOnEveryVoxelAndFramesFollowIt) {
+  // Sparse obstacles and little unknown, then mostly unknown (few voxels of the class unallocated
+  // space is not when unknown is an obstacle: long distances on that side, through the halo).
+  const double p_unknown[] = {0.0, 0.1, 0.6, 0.95};
+  for (int seed = 0; seed < 4; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::mt19937 rng(300 + static_cast<unsigned>(seed));
+    map::OccupancyMapConfig mc = smallMap();
+    mc.block_size = 4;
+    map::OccupancyMap m(mc);
+    std::vector<Index3> blocks;
+    for (int z = 0; z < 3; ++z)
+      for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 5; ++x)
+          if (rng() % 5 != 0) blocks.emplace_back(x, y, z);
+    for (const Index3& b : {Index3(8, 1, 1), Index3(2, 7, 0), Index3(1, 2, 5), Index3(7, 6, 4), Index3(-3, 0, 2)}) blocks.push_back(b);
+    for (const Index3& b : blocks) randomBlock(m, b, rng, 0.02 + 0.01 * seed, p_unknown[seed]);
+    EsdfConfig cfg;
+    cfg.max_distance = 1.5;  // 6 voxels
+    configure(cfg);
+    cfg.track_radius = 0.5;
+    EsdfMap e(m, cfg);
+    const std::vector<std::pair<Vec3, Vec3>> track = {{Vec3(0.2, 0.3, 0.4), Vec3(4.5, 2.9, 2.2)}};
+    e.addTrackSegment(track[0].first, track[0].second);
+    e.rebuild();
+    const Comparison c = compareWithBruteForce(e, m, track, "batch");
+    EXPECT_EQ(c.exact, c.voxels) << "max error " << c.max_error << ", " << (c.voxels - c.exact) << " of " << c.voxels << " voxels inexact";
+    for (int frame = 0; frame < 4; ++frame) {
+      std::vector<Index3> touched;
+      for (int k = 0; k < 3; ++k) {
+        const Index3 bi = blocks[std::uniform_int_distribution<size_t>(0, blocks.size() - 1)(rng)];
+        randomBlock(m, bi, rng, frame % 2 ? 0.0 : 0.05, 0.1);
+        touched.push_back(bi);
+      }
+      touched.emplace_back(5, 0, 0);  // a new block beside the dense part
+      randomBlock(m, touched.back() + Index3(0, frame, 0), rng, 0.05, 0.1);
+      touched.back() += Index3(0, frame, 0);
+      e.update(touched);
+      compareWithBruteForce(e, m, track, "frame " + std::to_string(frame));
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(UnknownIsOccupied, RandomMaps, ::testing::Combine(::testing::Bool(), ::testing::Bool()), [](const auto& p) {
   return std::string(std::get<0>(p.param) ? "UnknownOccupied" : "UnknownFree") + (std::get<1>(p.param) ? "NegativeCapped" : "NegativeFull");
 });

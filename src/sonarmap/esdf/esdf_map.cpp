@@ -458,49 +458,6 @@ void EsdfMap::expandBlock(std::uint32_t slot, std::uint64_t& lowered, std::vecto
   std::vector<std::uint32_t>().swap(slots_[slot].queue);
 }
 
-void EsdfMap::lowerBySlabs(int axis, std::int64_t width, EsdfUpdateStats& stats) {
-  struct PerThread {
-    std::uint64_t lowered = 0;
-    std::vector<std::uint32_t> activated;
-  };
-  tbb::enumerable_thread_specific<PerThread> per_thread;
-  std::vector<std::uint32_t> round;
-  // Per phase (even, odd slab), the slabs as ranges of `round` (sorted by slab, then by slot).
-  std::array<std::vector<std::pair<size_t, size_t>>, 2> phases;
-  const auto slab = [&](std::uint32_t slot) {
-    const std::int64_t c = slots_[slot].index[axis];
-    return c >= 0 ? c / width : -((-c + width - 1) / width);  // floor division
-  };
-  while (!active_.empty()) {
-    round.swap(active_);
-    active_.clear();
-    std::sort(round.begin(), round.end(), [&](std::uint32_t a, std::uint32_t b) { return std::pair(slab(a), a) < std::pair(slab(b), b); });
-    for (auto& p : phases) p.clear();
-    for (size_t i = 0; i < round.size();) {
-      size_t j = i + 1;
-      while (j < round.size() && slab(round[j]) == slab(round[i])) ++j;
-      phases[static_cast<size_t>(slab(round[i]) & 1)].emplace_back(i, j);
-      i = j;
-    }
-    for (const auto& phase : phases) {
-      if (phase.empty()) continue;
-      tbb::parallel_for(tbb::blocked_range<size_t>(0, phase.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
-        PerThread& t = per_thread.local();
-        for (size_t k = r.begin(); k != r.end(); ++k)
-          for (size_t i = phase[k].first; i < phase[k].second; ++i) expandBlock(round[i], t.lowered, t.activated);
-      });
-      // The order of active_ does not matter (the next round sorts it), and each block's queue was
-      // filled by one thread only during the phase (the blocks around it are in its slab or in slabs of
-      // other phases).
-      for (PerThread& t : per_thread) {
-        active_.insert(active_.end(), t.activated.begin(), t.activated.end());
-        t.activated.clear();
-      }
-    }
-  }
-  for (const PerThread& t : per_thread) stats.lowered_voxels += t.lowered;
-}
-
 void EsdfMap::propagate(std::vector<Item>& cleared, bool raise, EsdfUpdateStats& stats) {
   raiseAndSeed(cleared, raise, active_);
   if (raise) stats.raised_voxels += cleared.size();
@@ -542,7 +499,8 @@ EsdfUpdateStats EsdfMap::rebuild() {
         for (size_t i = r.begin(); i != r.end(); ++i) {
           Slot& s = slots_[slots[i]];
           count += resetClasses(s.voxels, static_cast<std::uint32_t>(s.block->voxels().size()), s.track_bits.data(),
-                                s.obstacle_bits.data(), occupancy_voxels[i], tau, virtualClass(), cleared_mark_);
+                                s.obstacle_bits.data(), occupancy_voxels[i], tau, virtualClass(),
+                                by_block_ ? Epoch::kNone : cleared_mark_);
         }
         return count;
       },
@@ -577,35 +535,8 @@ EsdfUpdateStats EsdfMap::rebuild() {
     nearest_first_ = true;
     return stats;
   }
-  // Each block seeds its own voxels into its own queue (reading only its neighbours' classes, which no
-  // pass changes now), then the lower wave by slabs.
-  struct PerThread {
-    std::vector<Item> seeds;
-    std::vector<std::uint32_t> activated;
-  };
-  tbb::enumerable_thread_specific<PerThread> per_thread;
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, slots.size()), [&](const tbb::blocked_range<size_t>& r) {
-    PerThread& t = per_thread.local();
-    for (size_t i = r.begin(); i != r.end(); ++i) {
-      t.seeds.clear();
-      seedsOf(slots[i], t.seeds);
-      raiseAndSeed(t.seeds, false, t.activated);
-    }
-  });
-  for (const PerThread& t : per_thread) active_.insert(active_.end(), t.activated.begin(), t.activated.end());
-  // Slabs across the map's longest axis (in blocks): the most slabs to share among the threads.
-  Index3 lo = Index3::Constant(std::numeric_limits<std::int64_t>::max()), hi = -lo;
-  for (const std::uint32_t slot : slots) {
-    lo = lo.cwiseMin(slots_[slot].index);
-    hi = hi.cwiseMax(slots_[slot].index);
-  }
-  // Slabs of 1/16 of that extent (at least 2 blocks): 8 per phase to share among the threads, wide
-  // enough that most blocks' neighbours are in their own slab (expanded soon after, still in the cache:
-  // slabs of one block cost ~20 % more CPU on one thread than the serial order, measured).
-  int axis = 0;
-  if (!slots.empty()) (hi - lo).maxCoeff(&axis);
-  const std::int64_t width = slots.empty() ? 2 : std::max<std::int64_t>(2, (hi[axis] - lo[axis] + 16) / 16);
-  lowerBySlabs(axis, width, stats);
+  // The exact separable EDT over the blocks (separable_edt.cpp), on TBB's threads by lines of blocks.
+  separableBatch(slots, stats);
   return stats;
 }
 

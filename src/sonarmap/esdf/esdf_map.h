@@ -27,11 +27,14 @@
 // distances along the grid (quasi-Euclidean, up to 8 % wrong). Incremental updates (update()) start
 // only from voxels whose class changed: a raise wave clears the voxels whose parent changed class,
 // the cleared voxels take the best parent their valid neighbours offer (in the same pass), and a
-// lower wave re-propagates from them and from the new boundary. The batch mode (rebuild()) seeds
-// every boundary voxel instead. The lower wave expands block by block (each block's queue until it
-// is empty, while the block is in the cache; rounds until no block has work);
-// EsdfConfig::reference_order keeps the plain order (nearest first by squared distance
-// incrementally, one FIFO in batch) to test against. Both end at a fixed point.
+// lower wave re-propagates from them and from the new boundary. The lower wave expands block by
+// block (each block's queue until it is empty, while the block is in the cache; rounds until no
+// block has work); EsdfConfig::reference_order keeps the plain order (nearest first by squared
+// distance incrementally, one FIFO in batch) to test against. Both end at a fixed point.
+// The batch mode (rebuild()) is an exact separable EDT with nearest-voxel tracking instead
+// (Felzenszwalb & Huttenlocher; separable_edt.cpp): three 1-D passes over lines of blocks, the exact
+// field of the classes (the waves are within the tolerance), and a fixed point the incremental
+// waves continue from; with reference_order it runs the FIFO wave.
 //
 // Not thread-safe; queries are const and may run concurrently with each other. rebuild() runs its
 // passes on TBB's threads (its result does not depend on their number; tests/esdf_parallel_test.cpp).
@@ -74,10 +77,10 @@ struct EsdfConfig {
   // its ESDF only around the vehicle. 0 = everywhere.
   double local_radius = 0.0;
   // The lower wave's order. false (default): block by block — each block's queue is expanded until
-  // empty while its voxels are in the cache (1.6× less CPU in batch, 1.2× incrementally, measured in
-  // docs/esdf_planning.md). true: the plain reference order — nearest first by squared distance
-  // incrementally, one FIFO in rebuild(). Both end at a fixed point of the same propagation
-  // (tests/esdf_test.cpp compares them); not a YAML setting.
+  // empty while its voxels are in the cache (1.2× less CPU incrementally, measured in
+  // docs/esdf_planning.md), and rebuild() is the separable EDT. true: the plain reference order —
+  // nearest first by squared distance incrementally, one FIFO wave in rebuild(). Both end at a fixed
+  // point of the same propagation (tests/esdf_test.cpp compares them); not a YAML setting.
   bool reference_order = false;
 
   void validate() const;  // throws std::invalid_argument naming the field ("esdf.max_distance_m: …")
@@ -123,7 +126,7 @@ struct EsdfUpdateStats {
   std::uint64_t pending_scanned = 0;   // pending blocks looked at to find those near the vehicle (local_radius)
   std::uint64_t changed_voxels = 0;    // voxels whose class changed (or that were newly allocated)
   std::uint64_t raised_voxels = 0;     // voxels cleared by the raise wave (changed ones included; not the inside of new blocks; 0 in rebuild())
-  std::uint64_t lowered_voxels = 0;    // voxel updates by the lower wave
+  std::uint64_t lowered_voxels = 0;    // voxel updates by the lower wave (rebuild(): the voxels given a parent)
 };
 
 class EsdfMap {
@@ -267,12 +270,10 @@ class EsdfMap {
   void raiseAndSeed(std::vector<Item>& cleared, bool raise, std::vector<std::uint32_t>& activated);
   void lower(EsdfUpdateStats& stats);
   void lowerByBlock(EsdfUpdateStats& stats);
-  // rebuild()'s lower wave, block by block, on TBB's threads: each round's blocks in slabs of `width`
-  // (≥ 2) block indices along `axis`, the even slabs in parallel, then the odd ones, each slab's blocks
-  // in order. Two blocks of different slabs of one phase are ≥ width + 1 ≥ 3 blocks apart, so the
-  // 3 × 3 × 3 blocks that one block's expansions read and write are disjoint from the other's: no
-  // locks, and the result does not depend on the number of threads or their interleaving.
-  void lowerBySlabs(int axis, std::int64_t width, EsdfUpdateStats& stats);
+  // rebuild() without reference_order: the exact separable EDT of the classes `slots` hold (reset, no
+  // parents) over those blocks, on TBB's threads (separable_edt.cpp); the same field on any number of
+  // them. stats.lowered_voxels: the voxels given a parent.
+  void separableBatch(const std::vector<std::uint32_t>& slots, EsdfUpdateStats& stats);
   // Expands the block's queue until it is empty.
   void expandBlock(std::uint32_t slot, std::uint64_t& lowered, std::vector<std::uint32_t>& activated);
   void expand(std::uint32_t slot, std::uint32_t local, std::uint64_t& lowered, std::vector<std::uint32_t>& activated);
