@@ -11,7 +11,9 @@
 //       the ESDF's bytes per voxel at the end (EsdfMap::memoryBytes / voxels).
 //   BM_EsdfBatch/<scenario>/<threads>   EsdfMap::rebuild on that many TBB threads of the whole 0.1 m map (lakebed: 3 iterations; bridge:
 //       the map of its first kBridgeImages images, 1 iteration); voxels per second of wall clock and
-//       of this thread's and the process's CPU time (median; the process's counts TBB's workers too).
+//       of this thread's and the process's CPU time (median; the process's counts TBB's workers too);
+//       lowered_per_voxel: rebuild()'s lowered_voxels per voxel (since round 8 the voxels given a parent;
+//       before, the lower wave's improvements).
 //   BM_EsdfLocalPendingScan/<pending blocks>  update() with the local radius while that many blocks wait
 //       far away (synthetic; the scan of the pending set, per frame).
 //   BM_PlanBridge/<voxel mm>  plan::planPath through the bridge passage of docs/esdf_planning.md (its
