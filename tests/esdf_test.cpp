@@ -188,8 +188,8 @@ TEST_P(RandomMaps, BatchEqualsBruteForce) {
     e.addTrackSegment(track[0].first, track[0].second);
     e.rebuild();
     const Comparison c = compareWithBruteForce(e, m, track, "seed " + std::to_string(seed));
-    RecordProperty("exact_fraction_seed" + std::to_string(seed), std::to_string(static_cast<double>(c.exact) / c.voxels));
-    EXPECT_GT(c.exact, c.voxels / 2) << "most voxels must be exact (max error " << c.max_error << ")";
+    // The batch is the exact transform (esdf/separable_edt.cpp), not a wave: every voxel, not most.
+    EXPECT_EQ(c.exact, c.voxels) << "max error " << c.max_error << ", " << (c.voxels - c.exact) << " of " << c.voxels << " voxels inexact";
   }
 }
 
