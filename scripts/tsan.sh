@@ -16,7 +16,6 @@ cmake --build "$BUILD_DIR" --target sonarmap_engine_stress -j "${JOBS:-$(nproc)}
 # the default, ESDF rebuild()'s merge of its workers' results after parallel_for was reported against a
 # worker write "failed to restore the stack", which the libtbb suppression cannot match).
 export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 history_size=7 suppressions=$PWD/scripts/tsan.supp ${TSAN_OPTIONS:-}"
-# NodeFacade.EsdfStaysWithinTheMemoryBound is one thread driving 60 frames and 19 ESDF rebuilds (a
-# minute under TSan, nothing concurrent): the ordinary and ASan builds run it.
-"$BUILD_DIR/tests/sonarmap_engine_stress" --gtest_repeat="${TSAN_REPEAT:-3}" --gtest_brief=1 \
-  --gtest_filter=-NodeFacade.EsdfStaysWithinTheMemoryBound
+# Races between two TBB tasks cannot be reported with that suppression (docs/engine.md, "Concurrency
+# testing"): what this checks is the engine's own threads against each other and the map they share.
+"$BUILD_DIR/tests/sonarmap_engine_stress" --gtest_repeat="${TSAN_REPEAT:-3}" --gtest_brief=1

@@ -32,7 +32,7 @@ function(sonarmap_component name)
 endfunction()
 
 # The core: the mapping pipeline, free of I/O and global state; Eigen and TBB only.
-sonarmap_component(core MODULES geometry image model map integrate esdf plan
+sonarmap_component(core MODULES geometry parallel image model map integrate esdf plan
                    PUBLIC_DEPS Eigen3::Eigen TBB::tbb)
 # The streaming mapper above the core: queues, background integration, thread-safe queries. No I/O
 # (evicted blocks go through an interface that io implements); threads from the standard library.

@@ -2,7 +2,9 @@
 # ThreadSanitizer: only the core, the engine and its concurrency tests (scripts/tsan.sh: the Mapper's
 # stress test, runMapping with its callbacks, the ROS node's Mapper + ESDF + planner facade).
 # Measured on the shared 2-core machine: 5 min 13 s build + one test run from an empty build-tsan;
-# the 3 test runs 30 + 75 + 87 s under varying load (docs/engine.md, "Concurrency testing"); since the
-# separable batch ESDF (17 Dec) 379 + 411 + 519 s, the stage 1370 s: to be fixed (same section).
+# the 3 test runs 30 + 75 + 87 s under varying load (docs/engine.md, "Concurrency testing"). The
+# separable batch ESDF made them 379 + 411 + 519 s (stage 1370 s) until parallel::parallelFor declared
+# TBB's hand-offs to TSan (17 Dec): 4 min 35 s build from empty, `TSAN_REPEAT=3 bash scripts/tsan.sh`
+# with the build up to date 74 s, every test included (same section).
 set -euo pipefail
 bash scripts/tsan.sh

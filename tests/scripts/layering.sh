@@ -3,7 +3,7 @@
 #   1. Public headers (every src/sonarmap/**/*.h outside detail/: what `cmake --install` installs) take
 #      text, paths and structs: no yaml-cpp or nlohmann include or type, and no include of a detail/
 #      header (that would leak its parser types). Comments are ignored.
-#   2. The core (geometry image model map integrate esdf plan) includes only the core, Eigen, TBB and
+#   2. The core (geometry parallel image model map integrate esdf plan) includes only the core, Eigen, TBB and
 #      the standard library.
 #   3. The map needs nothing above it: map/ includes only map/ and geometry/ (not model/, for logit).
 # Every offender is listed with its file and line; exit 1 if there is any.
@@ -38,14 +38,14 @@ done < <(find . -name '*.h' -not -path '*/detail/*' | sort)
 [ "$checked" -gt 50 ] || report "only $checked public headers found under $src: wrong source dir?"
 
 # 2. The core's includes.
-for m in geometry image model map integrate esdf plan; do
+for m in geometry parallel image model map integrate esdf plan; do
   for f in "$m"/*.h "$m"/*.cpp; do
     [ -e "$f" ] || continue
     while IFS= read -r line; do
       inc="$(sed -nE 's/^[[:space:]]*#[[:space:]]*include[[:space:]]*([<"][^>"]*[>"]).*/\1/p' <<<"${line#*:}")"
       [ -n "$inc" ] || continue
       case "$inc" in
-        \"sonarmap/geometry/* | \"sonarmap/image/* | \"sonarmap/model/* | \"sonarmap/map/* | \"sonarmap/integrate/* | \
+        \"sonarmap/geometry/* | \"sonarmap/parallel/* | \"sonarmap/image/* | \"sonarmap/model/* | \"sonarmap/map/* | \"sonarmap/integrate/* | \
         \"sonarmap/esdf/* | \"sonarmap/plan/*) ;;
         \<Eigen/* | \<tbb/* | \<oneapi/*) ;;
         \<immintrin.h\>) ;;  # the compiler's SIMD intrinsics (integrate/tensor_integrator_lanes.cpp), no library

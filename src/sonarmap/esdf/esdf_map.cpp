@@ -11,8 +11,8 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_for.h>
-#include <tbb/parallel_reduce.h>
+
+#include "sonarmap/parallel/parallel_for.h"
 
 namespace sonarmap::esdf {
 
@@ -493,7 +493,7 @@ EsdfUpdateStats EsdfMap::rebuild() {
   }
   stats.blocks_checked = slots.size();
   const float tau = occupancy_->occupiedLogOdds();
-  const size_t obstacles = tbb::parallel_reduce(
+  const size_t obstacles = parallel::parallelReduce(
       tbb::blocked_range<size_t>(0, slots.size()), size_t{0},
       [&](const tbb::blocked_range<size_t>& r, size_t count) {
         for (size_t i = r.begin(); i != r.end(); ++i) {

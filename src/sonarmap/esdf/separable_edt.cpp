@@ -29,9 +29,9 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_for.h>
 
 #include "sonarmap/esdf/esdf_map.h"
+#include "sonarmap/parallel/parallel_for.h"
 
 namespace sonarmap::esdf {
 
@@ -215,7 +215,8 @@ void EsdfMap::separableBatch(const std::vector<std::uint32_t>& slots, EsdfUpdate
     const std::int32_t stride[3] = {1, n, n * n};
     const std::int32_t sa = stride[axis], s1 = stride[a1], s2 = stride[a2];
     for (RowScratch& rs : scratch) rs.parents = 0;  // counted in the last pass (its targets are the allocated voxels)
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, lines.size()), [&](const tbb::blocked_range<size_t>& range) {
+    // Each pass reads what the pass before wrote on other threads: parallelFor declares that to TSan.
+    parallel::parallelFor(tbb::blocked_range<size_t>(0, lines.size()), [&](const tbb::blocked_range<size_t>& range) {
       RowScratch& rs = scratch.local();
       std::vector<LineBlock> line;
       for (size_t li = range.begin(); li != range.end(); ++li) {

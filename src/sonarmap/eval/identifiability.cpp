@@ -1,7 +1,6 @@
 #include "sonarmap/eval/identifiability.h"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <atomic>
@@ -11,6 +10,7 @@
 #include <string>
 
 #include "sonarmap/geometry/spherical.h"
+#include "sonarmap/parallel/parallel_for.h"
 
 namespace sonarmap::eval {
 
@@ -117,7 +117,7 @@ ArcIdentifiability::ArcIdentifiability(const std::vector<FrameView>& views, cons
                         : std::clamp(static_cast<int>(std::ceil(max_arc / (0.25 * voxel_size))) + 1, kMinElevationRays, kMaxElevationRays);
   const double tolerance = config.occlusion_tolerance > 0.0 ? config.occlusion_tolerance : voxel_size;
   std::atomic<size_t> rays{0};
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, views.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
+  parallel::parallelFor(tbb::blocked_range<size_t>(0, views.size(), 1), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t i = range.begin(); i != range.end(); ++i) {
       Frame& f = frames_[i];
       f.native = &views[i].sonar;

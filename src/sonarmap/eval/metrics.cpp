@@ -1,7 +1,6 @@
 #include "sonarmap/eval/metrics.h"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <atomic>
@@ -15,6 +14,7 @@
 #include <utility>
 
 #include "sonarmap/model/sensor_model.h"
+#include "sonarmap/parallel/parallel_for.h"
 
 namespace sonarmap::eval {
 
@@ -113,7 +113,7 @@ SurfaceVoxels surfaceVoxels(const GroundTruthGeometry& truth, const FrameVisibil
         out.samples += samples.size();
         // Exposed and in some field of view.
         std::vector<char> in_view(samples.size(), 0);
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, samples.size(), 1024), [&](const tbb::blocked_range<size_t>& range) {
+        parallel::parallelFor(tbb::blocked_range<size_t>(0, samples.size(), 1024), [&](const tbb::blocked_range<size_t>& range) {
           for (size_t i = range.begin(); i != range.end(); ++i)
             in_view[i] = (!use_region || config.region.contains(samples[i])) && vis.seenByAny(samples[i], false, &near) &&
                          exposed(truth, samples[i], exposure_eps);
@@ -145,7 +145,7 @@ SurfaceVoxels surfaceVoxels(const GroundTruthGeometry& truth, const FrameVisibil
         const size_t voxels = starts.size() - 1;
         out.in_fov += voxels;
         std::vector<char> seen(voxels, 0);
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, voxels, 64), [&](const tbb::blocked_range<size_t>& range) {
+        parallel::parallelFor(tbb::blocked_range<size_t>(0, voxels, 64), [&](const tbb::blocked_range<size_t>& range) {
           for (size_t v = range.begin(); v != range.end(); ++v) {
             if (!config.line_of_sight) {
               seen[v] = 1;
@@ -316,7 +316,7 @@ EvaluationResult evaluateMap(const VoxelSource& source, const GroundTruthGeometr
   std::vector<Candidate> batch;
   batch.reserve(kBatch);
   auto flush = [&] {
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, batch.size(), 256), [&](const tbb::blocked_range<size_t>& range) {
+    parallel::parallelFor(tbb::blocked_range<size_t>(0, batch.size(), 256), [&](const tbb::blocked_range<size_t>& range) {
       for (size_t i = range.begin(); i != range.end(); ++i) {
         Candidate& c = batch[i];
         const double d = truth.distanceToSurface(c.centre);
@@ -493,7 +493,7 @@ EvaluationResult evaluateMap(const VoxelSource& source, const GroundTruthGeometr
         std::erase_if(samples, [&](const Vec3& p) { return std::hypot(p.x() - o.reference.x(), p.y() - o.reference.y()) > r; });
       }
       std::vector<char> ok(samples.size(), 0);
-      tbb::parallel_for(tbb::blocked_range<size_t>(0, samples.size(), 256), [&](const tbb::blocked_range<size_t>& range) {
+      parallel::parallelFor(tbb::blocked_range<size_t>(0, samples.size(), 256), [&](const tbb::blocked_range<size_t>& range) {
         for (size_t k = range.begin(); k != range.end(); ++k) ok[k] = exposed(truth, samples[k], exposure_eps);
       });
       std::atomic<bool> seen{ol.in_view};
@@ -503,7 +503,7 @@ EvaluationResult evaluateMap(const VoxelSource& source, const GroundTruthGeometr
           visible_hi = std::max(visible_hi, samples[k].z());
         }
       if (!seen)
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, samples.size(), 64), [&](const tbb::blocked_range<size_t>& range) {
+        parallel::parallelFor(tbb::blocked_range<size_t>(0, samples.size(), 64), [&](const tbb::blocked_range<size_t>& range) {
           for (size_t k = range.begin(); k != range.end() && !seen.load(std::memory_order_relaxed); ++k)
             if (ok[k] && vis.seenByAny(samples[k], config.line_of_sight)) seen = true;
         });

@@ -2,7 +2,6 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <atomic>
@@ -15,6 +14,7 @@
 
 #include "sonarmap/geometry/spherical.h"
 #include "sonarmap/model/sensor_model.h"
+#include "sonarmap/parallel/parallel_for.h"
 
 #if defined(__GNUC__) && defined(__x86_64__)
 #include <immintrin.h>
@@ -263,7 +263,7 @@ size_t attributeElevationToMap(model::ProbabilityTensor& tensor, const SonarDesc
   const int scanned_levels = mirrored_levels ? (levels + 1) / 2 : levels;
   std::atomic<size_t> arcs{0};
   tbb::enumerable_thread_specific<Scratch> scratch([&] { return Scratch(layer, levels, beams); });
-  tbb::parallel_for(tbb::blocked_range<int>(0, bins), [&](const tbb::blocked_range<int>& rows) {
+  parallel::parallelFor(tbb::blocked_range<int>(0, bins), [&](const tbb::blocked_range<int>& rows) {
     Scratch& s = scratch.local();
     std::vector<double>& prob = s.prob;
     size_t local = 0;

@@ -1,7 +1,6 @@
 #include "sonarmap/integrate/tensor_integrator.h"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <chrono>
@@ -15,6 +14,7 @@
 
 #include "sonarmap/integrate/tensor_integrator_lanes.h"
 #include "sonarmap/model/probability_tensor.h"
+#include "sonarmap/parallel/parallel_for.h"
 
 namespace sonarmap::integrate {
 
@@ -775,7 +775,7 @@ FrameStats TensorIntegrator::apply(map::OccupancyMap& map, const SonarDescriptio
     if (!blocks[i]) missing.push_back(i);
   }
   std::vector<char> needed(missing.size(), 0);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, missing.size()), [&](const tbb::blocked_range<size_t>& range) {
+  parallel::parallelFor(tbb::blocked_range<size_t>(0, missing.size()), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t k = range.begin(); k != range.end(); ++k) {
       bool any = false;
       ctx.sweep(candidates[missing[k]], [&](size_t, double, double, double, double) {
@@ -791,7 +791,7 @@ FrameStats TensorIntegrator::apply(map::OccupancyMap& map, const SonarDescriptio
 
   // 3. The update: each block is one task; each voxel is written by exactly one task.
   std::vector<std::uint64_t> counts(candidates.size(), 0);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, candidates.size()), [&](const tbb::blocked_range<size_t>& range) {
+  parallel::parallelFor(tbb::blocked_range<size_t>(0, candidates.size()), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t i = range.begin(); i != range.end(); ++i) {
       BlockType* block = blocks[i];
       if (!block) continue;

@@ -1,7 +1,6 @@
 #include "sonarmap/model/probability_tensor.h"
 
 #include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <atomic>
@@ -11,6 +10,7 @@
 #include <string>
 
 #include "sonarmap/model/return_stencils.h"
+#include "sonarmap/parallel/parallel_for.h"
 
 namespace sonarmap::model {
 
@@ -380,7 +380,7 @@ void buildWithStencils(const SonarDescription& sonar, const PolarImage& image, c
   const int bands = (rows + kBand - 1) / kBand;
   const size_t level_stride = static_cast<size_t>(rows) * static_cast<size_t>(cols);
   std::atomic<std::uint64_t> evaluations{0};
-  tbb::parallel_for(tbb::blocked_range<int>(0, bands), [&](const tbb::blocked_range<int>& range) {
+  parallel::parallelFor(tbb::blocked_range<int>(0, bands), [&](const tbb::blocked_range<int>& range) {
     QcdfCounter local;
     std::vector<float> free_row(static_cast<size_t>(cols));
     for (int band = range.begin(); band != range.end(); ++band) {
