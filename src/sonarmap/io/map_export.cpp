@@ -13,24 +13,14 @@
 #include <vector>
 
 #include "sonarmap/io/atomic_file.h"
+#include "sonarmap/io/detail/sorted_blocks.h"
 #include "sonarmap/io/map_file.h"
 #include "sonarmap/model/sensor_model.h"
 
 namespace sonarmap::io {
 namespace {
 
-using BlockRef = std::pair<map::Index3, const map::Block<map::OccupancyVoxel>*>;
-
-// The blocks in the deterministic export order (by index: x, then y, then z).
-std::vector<BlockRef> sortedBlocks(const map::OccupancyMap& map) {
-  std::vector<BlockRef> blocks;
-  blocks.reserve(map.layer().blockCount());
-  for (const auto& [index, block] : map.layer().blocks()) blocks.emplace_back(index, block.get());
-  std::sort(blocks.begin(), blocks.end(), [](const BlockRef& a, const BlockRef& b) {
-    return std::lexicographical_compare(a.first.data(), a.first.data() + 3, b.first.data(), b.first.data() + 3);
-  });
-  return blocks;
-}
+using detail::sortedBlocks;  // the deterministic block order (by index: x, then y, then z)
 
 // Calls fn(global index, voxel) in the deterministic export order.
 template <class Fn>

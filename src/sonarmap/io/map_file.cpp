@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "sonarmap/io/atomic_file.h"
+#include "sonarmap/io/detail/sorted_blocks.h"
 #include "sonarmap/io/map_file_stream.h"
 
 // xxHash (Debian libxxhash-dev), compiled in here: XXH3-64 is the checksum of format version 2.
@@ -188,16 +189,7 @@ void initializeOpenVdb() {
   std::call_once(once, [] { openvdb::initialize(); });
 }
 
-using BlockRef = std::pair<map::Index3, const map::Block<map::OccupancyVoxel>*>;
-std::vector<BlockRef> sortedBlocks(const map::OccupancyMap& map) {
-  std::vector<BlockRef> blocks;
-  blocks.reserve(map.layer().blockCount());
-  for (const auto& [index, block] : map.layer().blocks()) blocks.emplace_back(index, block.get());
-  std::sort(blocks.begin(), blocks.end(), [](const BlockRef& a, const BlockRef& b) {
-    return std::lexicographical_compare(a.first.data(), a.first.data() + 3, b.first.data(), b.first.data() + 3);
-  });
-  return blocks;
-}
+using detail::sortedBlocks;  // the deterministic block order (by index: x, then y, then z)
 
 openvdb::math::Transform::Ptr voxelTransform(double voxel_size) {
   auto t = openvdb::math::Transform::createLinearTransform(voxel_size);
