@@ -37,6 +37,10 @@ add_executable(sonarmap_engine_stress EXCLUDE_FROM_ALL mapper_stress_test.cpp ma
 target_link_libraries(sonarmap_engine_stress PRIVATE sonarmap::engine GTest::gtest GTest::gtest_main)
 target_include_directories(sonarmap_engine_stress PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/ros/node)
 sonarmap_target_defaults(sonarmap_engine_stress)
+# A deliberate race between two parts of a core loop, which scripts/tsan.sh requires TSan to report.
+add_executable(sonarmap_tsan_canary EXCLUDE_FROM_ALL tsan/loop_race_canary.cpp)
+target_link_libraries(sonarmap_tsan_canary PRIVATE sonarmap::core)
+sonarmap_target_defaults(sonarmap_tsan_canary)
 
 # Shell-level tests of the CLI and of the installed package.
 file(GLOB script_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*.sh)

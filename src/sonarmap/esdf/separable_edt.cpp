@@ -215,7 +215,7 @@ void EsdfMap::separableBatch(const std::vector<std::uint32_t>& slots, EsdfUpdate
     const std::int32_t stride[3] = {1, n, n * n};
     const std::int32_t sa = stride[axis], s1 = stride[a1], s2 = stride[a2];
     for (RowScratch& rs : scratch) rs.parents = 0;  // counted in the last pass (its targets are the allocated voxels)
-    // Each pass reads what the pass before wrote on other threads: parallelFor declares that to TSan.
+    // Each pass reads what the pass before wrote on other threads (parallel/parallel_for.h: how TSan sees it).
     parallel::parallelFor(tbb::blocked_range<size_t>(0, lines.size()), [&](const tbb::blocked_range<size_t>& range) {
       RowScratch& rs = scratch.local();
       std::vector<LineBlock> line;
