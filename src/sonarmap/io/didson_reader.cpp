@@ -5,23 +5,14 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include "sonarmap/io/png_image.h"
+#include "sonarmap/io/detail/read_file.h"
 
 namespace sonarmap::io {
 namespace {
 namespace fs = std::filesystem;
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 nlohmann::json parseJson(const std::string& text, const std::string& context) {
   try {
@@ -100,7 +91,7 @@ DidsonReader::DidsonReader(const std::string& dir, DidsonOptions options) : opti
   if (!fs::is_directory(dir, ec)) throw std::runtime_error(dir + ": not a directory");
   for (const fs::path& sensor : {fs::path(dir) / "didson.json", fs::path(dir).parent_path() / "didson.json"}) {
     if (fs::exists(sensor, ec)) {
-      azimuths_ = readAzimuths(parseJson(slurp(sensor.string()), sensor.string()), sensor.string());
+      azimuths_ = readAzimuths(parseJson(detail::readWholeFile(sensor.string()), sensor.string()), sensor.string());
       break;
     }
   }
@@ -124,7 +115,7 @@ DidsonReader::DidsonReader(const std::string& dir, DidsonOptions options) : opti
 bool DidsonReader::next(SonarFrame& frame) {
   if (next_ >= frames_.size()) return false;
   const Entry& e = frames_[next_];
-  const nlohmann::json j = parseJson(slurp(e.json), e.json);
+  const nlohmann::json j = parseJson(detail::readWholeFile(e.json), e.json);
   frame = SonarFrame();
   frame.sonar = sensorFrom(j, e.json, azimuths_, options_);
   GreyPng png = readGreyPng(e.png);

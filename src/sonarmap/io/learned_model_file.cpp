@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "sonarmap/io/atomic_file.h"
+#include "sonarmap/io/detail/read_file.h"
 #include "sonarmap/io/png_image.h"
 
 namespace sonarmap::io {
@@ -195,11 +196,7 @@ void writeLearnedModel(const std::string& path, const model::LearnedModel& model
 }
 
 LearnedModelFile readLearnedModel(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open learned-model file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return learnedModelFromText(text.str(), path);
+  return learnedModelFromText(detail::readWholeFile(path, " learned-model file"), path);
 }
 
 std::vector<std::string> listPngFiles(const std::string& dir) {

@@ -1,10 +1,10 @@
 #include "sonarmap/io/oculus_reader.h"
 
 #include <cmath>
-#include <fstream>
-#include <iterator>
 #include <numbers>
 #include <stdexcept>
+
+#include "sonarmap/io/detail/read_file.h"
 
 namespace sonarmap::io {
 namespace {
@@ -18,14 +18,6 @@ constexpr std::uint32_t kMaxPayload = 64u << 20;
 
 void requireFinite(const detail::ByteView& v, std::size_t offset, double value, const char* field) {
   if (!std::isfinite(value)) v.fail(offset, std::string(field) + " is not a finite number");
-}
-
-std::vector<std::uint8_t> readWholeFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open");
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw std::runtime_error(path + ": read error");
-  return bytes;
 }
 
 }  // namespace
@@ -213,7 +205,7 @@ SonarFrame oculusPingToFrame(const OculusPing& p, const OculusOptions& options) 
 }
 
 OculusReader::OculusReader(const std::string& path, OculusOptions options)
-    : data_(readWholeFile(path)), source_(path), options_(std::move(options)) {}
+    : data_(detail::readWholeFile<std::vector<std::uint8_t>>(path)), source_(path), options_(std::move(options)) {}
 
 OculusReader::OculusReader(std::span<const std::uint8_t> bytes, std::string source, OculusOptions options)
     : data_(bytes.begin(), bytes.end()), source_(std::move(source)), options_(std::move(options)) {}
