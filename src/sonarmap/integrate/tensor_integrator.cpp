@@ -325,6 +325,22 @@ class TensorSampler {
     const bool uniform = v == data_[idx(r1, b0)] && v == data_[idx(r0, b1)] && v == data_[idx(r1, b1)];
     return uniform ? v : std::numeric_limits<float>::quiet_NaN();
   }
+  // detail::LaneTensor::cell_code for every cell: what cellValue says, as kCellZero / kCellBackground
+  // where its value is 0 / the background and kCellVarying elsewhere (`out`: resized to the cells + 3).
+  void cellCodes(std::vector<std::uint8_t>& out) const {
+    const size_t cells = level_stride_;
+    out.resize(cells + 3);
+    if (structure_) {
+      detail::uniformCellCodes(data_, bins_, beams_, structure_->returns_sat.data(), structure_->radius,
+                               structure_->beam_reach, background_, out.data());
+      return;
+    }
+    for (size_t i = 0; i < cells; ++i) {
+      const float v = cell_[i];
+      out[i] = v == 0.0f ? detail::kCellZero : (v == background_ ? detail::kCellBackground : detail::kCellVarying);
+    }
+    out[cells] = out[cells + 1] = out[cells + 2] = 0;
+  }
   // Any cell with lower corner in [r_lo, r_hi] × [b_lo, b_hi] (inclusive, clamped) that is not
   // uniformly zero / not uniformly the background?
   bool anyNonZero(int r_lo, int r_hi, int b_lo, int b_hi) const {
@@ -460,6 +476,9 @@ struct FastContext {
       lane_tensor.last = p.last_return.data();
       lane_tensor.free_delta = free_delta;
       lane_tensor.free_const = c.free_space == FreeSpaceMode::kWholeFieldOfView ? free_delta : 0.0f;
+      sampler.cellCodes(cell_codes);
+      lane_tensor.cell_code = cell_codes.data();
+      lane_tensor.background = sampler.background();
     }
   }
 
@@ -511,6 +530,7 @@ struct FastContext {
   LaneParams lanes;  // the FOV and the grid for laneGeometry
   detail::LaneTensor lane_tensor;  // the tensor, beam tables and free space for laneValues
   bool lane_values = false;        // laneValues applies (AVX2, beam tables ready, ≥ 2 beams)
+  std::vector<std::uint8_t> cell_codes;  // lane_tensor.cell_code (TensorSampler::cellCodes)
 
   struct BlockPlan;
   // The voxel update of the sub-box `box` of `block` (voxels: the block's array): every voxel centre

@@ -98,6 +98,7 @@ SONARMAP_AVX2 inline Split4 split4(__m256d x, int n) {
 // Four lanes (offset o) up to the float interpolation: tensor indices, weights, free space, flags.
 struct Half {
   __m128i index;  // of the (level, bin, beam) lower corner
+  __m128i cell;   // of the (bin, beam) lower corner: index − level · level_stride
   __m128 tl, tr, tb, free;
   __m128i scalar;
 };
@@ -197,9 +198,8 @@ SONARMAP_AVX2 inline void halves(const LaneTensor& v, const LaneGeometry* const*
                      _mm256_cmp_pd(_mm256_mul_pd(sine, sine), _mm256_set1_pd(0.0625), _CMP_NLT_UQ)),
         _mm256_cmp_pd(range[h], _mm256_setzero_pd(), _CMP_NGT_UQ));
     out[h].scalar = narrow(flag);
-    out[h].index = _mm_add_epi32(_mm_add_epi32(_mm_mullo_epi32(l.i0, _mm_set1_epi32(v.level_stride)),
-                                               _mm_mullo_epi32(r.i0, _mm_set1_epi32(v.beams))),
-                                 b[h].i0);
+    out[h].cell = _mm_add_epi32(_mm_mullo_epi32(r.i0, _mm_set1_epi32(v.beams)), b[h].i0);
+    out[h].index = _mm_add_epi32(_mm_mullo_epi32(l.i0, _mm_set1_epi32(v.level_stride)), out[h].cell);
     out[h].tl = _mm256_cvtpd_ps(l.t);
     out[h].tr = _mm256_cvtpd_ps(r.t);
     out[h].tb = _mm256_cvtpd_ps(b[h].t);
@@ -352,12 +352,37 @@ SONARMAP_AVX2 bool laneValuesBatchAvx2(const LaneTensor& v, const LaneGeometry* 
   if (uniform) {
     for (int k = 0; k < kGroups; ++k) value[k] = _mm256_set1_ps(uniform_value);
   } else {
+    // Groups whose inside, unflagged lanes all lie in uniform cells take the cells' values (0 or the
+    // background, bit for bit what the interpolation gives there) and skip the eight gathers below.
+    bool interpolate[kGroups];
+    for (int k = 0; k < kGroups; ++k) interpolate[k] = true;
+    if (v.cell_code) {
+      const __m256d zero = _mm256_setzero_pd();
+      for (int k = 0; k < kGroups; ++k) {
+        const __m256i cell = _mm256_set_m128i(h[2 * k + 1].cell, h[2 * k].cell);
+        const __m256i code = _mm256_and_si256(
+            _mm256_mask_i32gather_epi32(_mm256_setzero_si256(), reinterpret_cast<const int*>(v.cell_code), cell,
+                                        _mm256_set1_epi32(-1), 1),
+            _mm256_set1_epi32(0xFF));
+        const __m256i inside = _mm256_set_m128i(narrow(_mm256_cmp_pd(_mm256_load_pd(g[k]->inside + 4), zero, _CMP_NEQ_OQ)),
+                                                narrow(_mm256_cmp_pd(_mm256_load_pd(g[k]->inside), zero, _CMP_NEQ_OQ)));
+        const __m256i used = _mm256_andnot_si256(_mm256_set_m128i(h[2 * k + 1].scalar, h[2 * k].scalar), inside);
+        const __m256i varying = _mm256_cmpeq_epi32(code, _mm256_set1_epi32(kCellVarying));
+        if (_mm256_testz_si256(used, varying)) {
+          interpolate[k] = false;
+          value[k] = _mm256_and_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(code, _mm256_set1_epi32(kCellBackground))),
+                                   _mm256_set1_ps(v.background));
+        }
+      }
+    }
     const int dl = v.levels > 1 ? v.level_stride : 0, dr = v.bins > 1 ? v.beams : 0;
     __m256 lower[kGroups];
     for (int k = 0; k < kGroups; ++k)
-      lower[k] = plane(v.data, _mm256_set_m128i(h[2 * k + 1].index, h[2 * k].index), dr,
-                       _mm256_set_m128(h[2 * k + 1].tb, h[2 * k].tb), _mm256_set_m128(h[2 * k + 1].tr, h[2 * k].tr));
+      if (interpolate[k])
+        lower[k] = plane(v.data, _mm256_set_m128i(h[2 * k + 1].index, h[2 * k].index), dr,
+                         _mm256_set_m128(h[2 * k + 1].tb, h[2 * k].tb), _mm256_set_m128(h[2 * k + 1].tr, h[2 * k].tr));
     for (int k = 0; k < kGroups; ++k) {
+      if (!interpolate[k]) continue;
       const __m256i idx = _mm256_add_epi32(_mm256_set_m128i(h[2 * k + 1].index, h[2 * k].index), _mm256_set1_epi32(dl));
       const __m256 upper = plane(v.data, idx, dr, _mm256_set_m128(h[2 * k + 1].tb, h[2 * k].tb),
                                  _mm256_set_m128(h[2 * k + 1].tr, h[2 * k].tr));
@@ -428,5 +453,42 @@ bool laneGeometryFast(const LaneParams&, double, double, double, double, double,
 bool laneInsideFast(const LaneParams&, double, double, double, double, double, double, LaneGeometry&) { return false; }
 
 #endif
+
+
+SONARMAP_SIMD_CLONES void uniformCellCodes(const float* level0, int bins, int beams, const std::int32_t* returns_sat,
+                                           int radius, int beam_reach, float background, std::uint8_t* out) {
+  const size_t w = static_cast<size_t>(beams) + 1;
+  for (int r = 0; r < bins; ++r) {
+    const int r1 = r + 1 < bins ? r + 1 : bins - 1;
+    // The SAT rows of the reach of nodes r … r1 (TensorStructure::reached).
+    const std::int32_t* top = returns_sat + static_cast<size_t>(r - radius > 0 ? r - radius : 0) * w;
+    const std::int32_t* bottom = returns_sat + static_cast<size_t>((r1 + radius < bins - 1 ? r1 + radius : bins - 1) + 1) * w;
+    const float* n0 = level0 + static_cast<size_t>(r) * static_cast<size_t>(beams);
+    const float* n1 = level0 + static_cast<size_t>(r1) * static_cast<size_t>(beams);
+    std::uint8_t* o = out + static_cast<size_t>(r) * static_cast<size_t>(beams);
+    auto code = [&](int b, int b1, int lo, int hi) {  // SAT columns [lo, hi)
+      const bool reached = bottom[hi] - top[hi] - bottom[lo] + top[lo] > 0;
+      const float v = n0[b];
+      const bool uniform = !reached & (v == n0[b1]) & (v == n1[b]) & (v == n1[b1]);
+      return static_cast<std::uint8_t>(uniform ? (v == 0.0f ? kCellZero : (v == background ? kCellBackground : kCellVarying))
+                                               : kCellVarying);
+    };
+    // Interior beams (no clamping: b − beam_reach ≥ 0, b + 1 + beam_reach ≤ beams − 1) in a loop the
+    // compiler vectorizes; the edges with the clamps.
+    const int lo_end = beam_reach < beams ? beam_reach : beams;
+    const int hi_begin = beams - 1 - beam_reach > lo_end ? beams - 1 - beam_reach : lo_end;
+    auto clamped = [&](int b) {
+      const int b1 = b + 1 < beams ? b + 1 : beams - 1;
+      const int lo = b - beam_reach > 0 ? b - beam_reach : 0;
+      const int hi = (b1 + beam_reach < beams - 1 ? b1 + beam_reach : beams - 1) + 1;
+      o[b] = code(b, b1, lo, hi);
+    };
+    for (int b = 0; b < lo_end; ++b) clamped(b);
+    for (int b = lo_end; b < hi_begin; ++b) o[b] = code(b, b + 1, b - beam_reach, b + beam_reach + 2);
+    for (int b = hi_begin; b < beams; ++b) clamped(b);
+  }
+  const size_t cells = static_cast<size_t>(bins) * static_cast<size_t>(beams);
+  out[cells] = out[cells + 1] = out[cells + 2] = 0;
+}
 
 }  // namespace sonarmap::integrate::detail

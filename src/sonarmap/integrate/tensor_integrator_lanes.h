@@ -74,7 +74,25 @@ struct LaneTensor {
   const double* last = nullptr;
   bool up_to_last = false;
   float free_delta = 0, free_const = 0;
+  // Optional (nullptr: every group is interpolated): per (bin, beam) cell, bins · beams bytes plus 3 of
+  // padding (uniformCellCodes), whether the cell's four corner nodes hold one value in every level:
+  // kCellVarying, kCellZero (0), kCellBackground (`background`). A group of laneValuesBatch whose
+  // inside, unflagged lanes all lie in such cells skips the trilinear gathers: its value is the cell's,
+  // exactly what the interpolation gives there (v + (v − v)·t = v, −0 becoming +0).
+  const std::uint8_t* cell_code = nullptr;
+  float background = 0;
 };
+
+enum : std::uint8_t { kCellVarying = 0, kCellZero = 1, kCellBackground = 2 };
+
+// The codes of LaneTensor::cell_code for a tensor whose nodes no return's stencil reaches hold one value
+// in every level (model::TensorStructure): a cell (r, b) is uniform when no stencil reaches its nodes
+// r … min(r + 1, bins − 1) × b … min(b + 1, beams − 1) (`returns_sat`: (bins + 1) × (beams + 1), the
+// reach `radius` rows and `beam_reach` beams) and its four nodes are equal in level 0 (`level0`); its
+// code is kCellZero for 0, kCellBackground for `background` (≠ 0), else kCellVarying. `out`: bins · beams
+// + 3 bytes (the padding is zeroed).
+void uniformCellCodes(const float* level0, int bins, int beams, const std::int32_t* returns_sat, int radius,
+                      int beam_reach, float background, std::uint8_t* out);
 
 struct LaneValues {
   alignas(32) float delta[kLanes];     // tensor value + free space (before limitLoss)
