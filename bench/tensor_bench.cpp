@@ -105,4 +105,35 @@ void BM_ElevationAttribution(benchmark::State& state) {
 }
 BENCHMARK(BM_ElevationAttribution)->ArgNames({"k", "pd"})->ArgsProduct({{1, 2}, {0, 1}})->Unit(benchmark::kMillisecond);
 
+// The voxel update alone (block selection and the update of TensorIntegrator::apply) of the same
+// frame against the suite's steady-state map, one thread: the frame's tensor attributed once as apply
+// would, then applied with attribution off so that every iteration sees that same tensor.
+void BM_VoxelUpdate(benchmark::State& state) {
+  const int k = static_cast<int>(state.range(0));
+  static const perf::BenchFrame frame = perf::renderBenchFrame(perf::findBenchCase("oculus_hf"));
+  const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  perf::SonarmapRunner runner(frame, k);
+  runner.runFrame();
+  runner.runFrame();
+  integrate::TensorIntegratorConfig config;
+  config.preprocess.downsample = k;
+  const Pose pose = frame.bench.vehicle * frame.bench.sonars.front().mounting;
+  const SonarDescription& sonar = frame.bench.sonars.front();
+  integrate::PreparedFrame prep = integrate::TensorIntegrator(config).prepare(sonar, frame.images.front());
+  integrate::attributeElevationToMap(prep.tensor, prep.ds, runner.map(), pose, config.elevation_attribution,
+                                     prep.structure.known && prep.structure.mirrored_levels);
+  prep.structure.mirrored_levels = false;
+  config.elevation_attribution.enabled = false;
+  const integrate::TensorIntegrator integrator(config);
+  integrate::FrameStats stats;
+  for (auto _ : state) {
+    state.PauseTiming();
+    integrate::PreparedFrame copy = prep;
+    state.ResumeTiming();
+    stats = integrator.apply(runner.map(), sonar, pose, std::move(copy));
+  }
+  state.counters["voxels"] = static_cast<double>(stats.voxels_updated);
+}
+BENCHMARK(BM_VoxelUpdate)->ArgName("k")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+
 }  // namespace
