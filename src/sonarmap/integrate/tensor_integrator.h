@@ -19,7 +19,7 @@
 //     outermost nodes the tensor is constant (ProbabilityTensor::interpolate clamps).
 //   * kUpToLastReturn: per beam of the preprocessed image, the last return is the centre range of its
 //     farthest non-zero pixel; a beam without any return is free up to model::silentBeamFreeRange
-//     (model.silent_beams; default: the median of the other beams' last returns). At a
+//     (model.silent_beams; default: the farthest last return of the frame's beams). At a
 //     voxel the limit is linearly interpolated in the fractional beam index (clamped to the outer
 //     beams); the voxel is compensated iff its range is strictly below the limit.
 #include <cstdint>
