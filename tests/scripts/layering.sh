@@ -6,6 +6,7 @@
 #   2. The core (geometry parallel image model map integrate esdf plan) includes only the core, Eigen, TBB and
 #      the standard library.
 #   3. The map needs nothing above it: map/ includes only map/ and geometry/ (not model/, for logit).
+#   4. No TBB loop outside parallel/ (parallel/parallel_for.h says why).
 # Every offender is listed with its file and line; exit 1 if there is any.
 # $1 = sonarmap (unused), $2 = source dir.
 set -euo pipefail
@@ -67,5 +68,17 @@ for f in map/*.h map/*.cpp; do
   done < <(code "$f")
 done
 
+# 4. Parallel loops only through parallel/ (its TSan build runs their parts on std::threads, which
+#    ThreadSanitizer sees; a direct TBB loop would hide its races from scripts/tsan.sh: docs/engine.md).
+while IFS= read -r f; do
+  [ "${f%%/*}" = parallel ] && continue
+  while IFS= read -r line; do
+    case "${line#*:}" in
+      *tbb::parallel_for\(* | *tbb::parallel_reduce\(* | *tbb::parallel_invoke\(* | *tbb::task_group*)
+        report "src/sonarmap/$f:${line%%:*} calls TBB's loop directly (use parallel::parallelFor / parallelReduce)" ;;
+    esac
+  done < <(code "$f")
+done < <(find . -name '*.h' -o -name '*.cpp' | sed 's|^\./||' | sort)
+
 [ "$fail" -eq 0 ] || exit 1
-echo "PASS: $checked public headers free of parser types (allow-listed for now: ${allow[*]}); core includes Eigen/TBB only; map uses only map/ and geometry/"
+echo "PASS: $checked public headers free of parser types (allow-listed for now: ${allow[*]}); core includes Eigen/TBB only; map uses only map/ and geometry/; parallel loops through parallel/ only"
